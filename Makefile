@@ -1,0 +1,19 @@
+# The workbook's two commands (see README.md): `make lab` and `make test`.
+# Both set up what is missing first (scripts/setup.sh), so they work on a fresh machine.
+VENV ?= .venv
+ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
+
+.PHONY: setup lab test benchmark
+
+setup:
+	bash scripts/setup.sh
+
+lab: setup
+	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser $(ALLOW_ROOT) --notebook-dir=notebooks
+
+test: setup
+	$(VENV)/bin/python -m pytest
+
+benchmark:
+	EXTRAS=test,benchmark bash scripts/setup.sh
+	$(VENV)/bin/python benchmarks/run_all.py

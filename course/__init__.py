@@ -1,0 +1,19 @@
+"""Course workbook for INFOGR lecture 4: primitives and projections in 3D.
+
+Modules
+-------
+symbolic
+    SymPy derivations of the lecture's formulas (the ray parameters a and b, t(l),
+    the ray–sphere quadratic and its discriminant cases).
+numeric
+    NumPy evaluation of the same formulas, vectorised, with input checks.
+figures
+    PyVista scenes of planes, rays, cameras and spheres.
+tolerances
+    The one home for numerical tolerances.
+
+Importing ``course`` loads nothing heavy; import the module you need.
+"""
+
+__version__ = "0.1.0"
+

@@ -1,0 +1,878 @@
+"""NumPy evaluation of the lecture's formulas, vectorised, with input checks.
+
+The lecture's notation is kept: a point P = (x₀, y₀, z₀), a plane (or screen)
+A·x + B·y + C·z + D = 0 with normal n = (A, B, C), a direction û and a length l
+(so Q = P + l·û), a camera (x_c, y_c, z_c), an eye E, a ray direction v̂, a sphere
+with centre (h, k, l) and radius r, spherical angles θ (polar, from +z) and φ
+(azimuth).
+
+Every public function accepts one point as shape ``(3,)`` or many as ``(N, 3)``;
+the results keep that shape, and many points give row by row what single calls
+give. Bad input raises :class:`ValueError` with a message in the lecture's words.
+
+Importing this module loads NumPy only: the symbolic derivations live in
+:mod:`course.symbolic`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple, Union
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from course.tolerances import TOL
+
+__all__ = [
+    "Plane",
+    "as_plane",
+    "perpendicular_ray",
+    "project_point_onto_plane",
+    "project_segment_onto_plane",
+    "perspective_ray",
+    "perspective_project_point",
+    "perspective_project_segment",
+    "vanishing_point",
+    "spherical_basis",
+    "spherical_point",
+    "tangent_plane",
+    "RaySphereIntersection",
+    "intersect_ray_sphere",
+    "ray_plane_parameter",
+    "ray_sphere_roots",
+]
+
+#: A point (x, y, z) or many points, shape (3,) or (N, 3).
+Point = NDArray[np.float64]
+#: A direction (not necessarily of unit length), shape (3,) or (N, 3).
+Vector = NDArray[np.float64]
+
+
+# --------------------------------------------------------------------------------------
+# Planes
+# --------------------------------------------------------------------------------------
+
+
+class Plane(NamedTuple):
+    """The plane A·x + B·y + C·z + D = 0.
+
+    A plain sequence ``(A, B, C, D)`` works wherever a ``Plane`` is asked for;
+    :func:`as_plane` turns either into a checked ``Plane``.
+
+    Examples
+    --------
+    The plane z = 2, and the signed distance of the origin to it:
+
+    >>> screen = Plane(0, 0, 1, -2)
+    >>> float(screen.signed_distance([0, 0, 0]))
+    -2.0
+    """
+
+    A: float
+    B: float
+    C: float
+    D: float
+
+    @property
+    def normal(self) -> NDArray[np.float64]:
+        """The normal n = (A, B, C), not normalised."""
+        return np.array([self.A, self.B, self.C], dtype=float)
+
+    @property
+    def unit_normal(self) -> NDArray[np.float64]:
+        """n̂ = (A, B, C) / √(A² + B² + C²)."""
+        normal = self.normal
+        return normal / np.linalg.norm(normal)
+
+    def signed_distance(self, X: ArrayLike) -> NDArray[np.float64] | float:
+        """(A·x + B·y + C·z + D) / √(A² + B² + C²): positive on the side n points to."""
+        points, single = _as_points(X, "X")
+        distance = (points @ self.normal + self.D) / np.linalg.norm(self.normal)
+        return float(distance[0]) if single else distance
+
+
+PlaneLike = Union[Plane, Sequence[float], NDArray[np.float64]]
+
+
+def as_plane(plane: PlaneLike, name: str = "plane") -> Plane:
+    """Check the four coefficients (A, B, C, D) of a plane and return them as a ``Plane``.
+
+    Raises
+    ------
+    ValueError
+        When there are not exactly four finite coefficients, or A = B = C = 0
+        (then A·x + B·y + C·z + D = 0 is no plane).
+    """
+    try:
+        coefficients = np.asarray(plane, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} must be the four numbers (A, B, C, D) of A·x + B·y + C·z + D = 0, "
+            f"not {plane!r}"
+        ) from None
+    if coefficients.shape != (4,):
+        count = coefficients.size if coefficients.ndim == 1 else None
+        described = f"{count} coefficients" if count is not None else f"shape {coefficients.shape}"
+        raise ValueError(
+            f"{name} has {described}; a plane A·x + B·y + C·z + D = 0 needs exactly "
+            "four: (A, B, C, D)"
+        )
+    if not np.all(np.isfinite(coefficients)):
+        raise ValueError(f"{name} contains NaN or inf; A, B, C and D must be finite numbers")
+    normal_length = np.linalg.norm(coefficients[:3])
+    scale = max(1.0, float(np.max(np.abs(coefficients))))
+    if normal_length <= TOL.degenerate * scale:
+        raise ValueError(
+            f"{name}: the plane A·x + B·y + C·z + D = 0 needs (A, B, C) ≠ (0, 0, 0); "
+            "with A = B = C = 0 it has no normal and is not a plane"
+        )
+    return Plane(*(float(c) for c in coefficients))
+
+
+# --------------------------------------------------------------------------------------
+# Input checks shared by every public function
+# --------------------------------------------------------------------------------------
+
+
+def _as_points(X: ArrayLike, name: str, what: str = "a point") -> tuple[NDArray[np.float64], bool]:
+    """Return X as an (N, 3) float array and whether it was one point of shape (3,)."""
+    try:
+        array = np.asarray(X, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what} (x, y, z) or an (N, 3) array, not {X!r}") from None
+    if array.ndim == 1 and array.shape == (3,):
+        single = True
+        array = array.reshape(1, 3)
+    elif array.ndim == 2 and array.shape[1] == 3:
+        single = False
+    else:
+        raise ValueError(
+            f"{name} has shape {array.shape}; {what} needs 3 coordinates (x, y, z): "
+            "give shape (3,) for one or (N, 3) for many"
+        )
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or inf; every coordinate must be a finite number")
+    return array, single
+
+
+def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
+    """Return unit directions û = u/|u| as an (N, 3) array; reject a zero direction."""
+    array, single = _as_points(u, name, what="a direction")
+    lengths = np.linalg.norm(array, axis=1)
+    # Only an exactly zero (or underflowing) direction is refused: a direction has no
+    # scene to be small against, and (1e-20, 0, 0) normalises fine.
+    degenerate = ~(lengths > 0) | ~np.isfinite(1.0 / np.where(lengths > 0, lengths, 1.0))
+    if np.any(degenerate):
+        row = int(np.flatnonzero(degenerate)[0])
+        where = "" if single else f" (row {row})"
+        raise ValueError(
+            f"{name} is the zero vector{where}; a direction needs a non-zero length so that "
+            f"{name}/|{name}| is a unit vector"
+        )
+    return array / lengths[:, None], single
+
+
+def _as_scalars(value: ArrayLike, name: str, *, positive: bool = False,
+                non_negative: bool = False) -> tuple[NDArray[np.float64], bool]:
+    """Return a scalar or an (N,) array as an (N,) float array and whether it was a scalar."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number or an (N,) array of numbers, not {value!r}") from None
+    if array.ndim == 0:
+        single = True
+        array = array.reshape(1)
+    elif array.ndim == 1:
+        single = False
+    else:
+        raise ValueError(f"{name} has shape {array.shape}; give a number or an (N,) array")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or inf; it must be a finite number")
+    if positive and np.any(array <= 0):
+        raise ValueError(f"{name} must be positive, got {array[array <= 0][0]:g}")
+    if non_negative and np.any(array < 0):
+        raise ValueError(
+            f"{name} must be ≥ 0 (it is a length), got {array[array < 0][0]:g}; "
+            "to go the other way, reverse the direction instead"
+        )
+    return array, single
+
+
+def _common_count(**arrays: tuple[NDArray[np.float64], bool]) -> tuple[int, bool]:
+    """The shared N of several (N, ...) inputs, and whether every input was single."""
+    counts = {name: len(array) for name, (array, single) in arrays.items() if not single}
+    if len(set(counts.values())) > 1:
+        listed = ", ".join(f"{name} has {count}" for name, count in counts.items())
+        raise ValueError(f"the inputs disagree on how many there are: {listed}")
+    all_single = not counts
+    return (next(iter(counts.values())) if counts else 1), all_single
+
+
+def _scene_scale(*arrays: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per row, the largest absolute coordinate involved, at least 1: the size of the scene."""
+    scale = np.ones(len(arrays[0]))
+    for array in arrays:
+        if array.ndim == 2:
+            scale = np.maximum(scale, np.max(np.abs(array), axis=1))
+        else:
+            scale = np.maximum(scale, np.abs(array))
+    return scale
+
+
+def _first_bad_row(mask: NDArray[np.bool_], single: bool) -> str:
+    return "" if single else f" (row {int(np.flatnonzero(mask)[0])})"
+
+
+def _shape_back(array: NDArray[np.float64], single: bool):
+    """Undo the (N, ...) promotion of single inputs."""
+    if single:
+        return float(array[0]) if array.ndim == 1 else array[0]
+    return array
+
+
+# --------------------------------------------------------------------------------------
+# Shared kernels: one implementation of each formula, no checks, (N, 3) arrays
+# --------------------------------------------------------------------------------------
+
+
+def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.float64],
+                        normal: NDArray[np.float64], D: float) -> NDArray[np.float64]:
+    """The a that solves A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0.
+
+    a = −(n·P + D) / (n·v̂) for every row of ``origins`` (P) and ``directions`` (v̂),
+    unchecked: the caller has made sure that n·v̂ ≠ 0. This is the kernel that the
+    projections and the ray tracer share.
+
+    Parameters
+    ----------
+    origins, directions : (N, 3) float
+    normal : (3,) float
+        n = (A, B, C).
+    D : float
+
+    Returns
+    -------
+    a : (N,) float
+    """
+    return -(origins @ normal + D) / (directions @ normal)
+
+
+def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
+                     r: float | NDArray[np.float64]):
+    """Both roots of |f + t·d̂|² = r² in the Ray Tracing Gems ch. 7 form, unchecked.
+
+    With f = E − (h, k, l) and a unit d̂ the lecture's quadratic a·t² + b·t + c = 0 has
+    a = 1, b = 2 b′ with b′ = f·d̂ and c = |f|² − r². Its quarter discriminant
+    Δ = b′² − c is computed as r² − |f − (f·d̂)d̂|² (the squared distance of the centre
+    from the ray, subtracted from r²), which keeps its digits when the sphere is far
+    or small; the roots come from q = −(b′ + sign(b′)√Δ) as t = c/q and t = q, which
+    avoids the cancellation in −b′ ± √Δ.
+
+    Parameters
+    ----------
+    f : (N, 3) float
+        E − centre.
+    d : (N, 3) float
+        Unit ray directions d̂ (= v̂).
+    r : float or (N,) float
+        Radius.
+
+    Returns
+    -------
+    delta : (N,) float
+        Δ = b′² − c = (b² − 4ac)/4 for a unit d̂.
+    t1, t2 : (N,) float
+        t1 ≤ t2 where Δ ≥ 0; NaN where Δ < 0.
+    miss_distance : (N,) float
+        |f − (f·d̂)d̂|, how far the ray passes from the centre.
+    """
+    # Component by component: (N, 3) temporaries cost more than the arithmetic.
+    fx, fy, fz = f[:, 0], f[:, 1], f[:, 2]
+    dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+    half_b = fx * dx + fy * dy + fz * dz
+    gx = fx - half_b * dx
+    gy = fy - half_b * dy
+    gz = fz - half_b * dz
+    miss_distance = np.sqrt(gx * gx + gy * gy + gz * gz)
+    delta = (r - miss_distance) * (r + miss_distance)
+    f_length = np.sqrt(fx * fx + fy * fy + fz * fz)
+    c = (f_length - r) * (f_length + r)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        root = np.sqrt(delta)
+        q = -(half_b + np.copysign(root, half_b))
+        near = c / q
+        # q = 0 only when b′ = 0 and Δ = 0: the ray grazes at t = 0.
+        near = np.where(q == 0, 0.0, near)
+    t1 = np.minimum(near, q)
+    t2 = np.maximum(near, q)
+    return delta, t1, t2, miss_distance
+
+
+# --------------------------------------------------------------------------------------
+# Projecting a point onto a plane (orthogonally)
+# --------------------------------------------------------------------------------------
+
+
+def perpendicular_ray(P: ArrayLike, plane: PlaneLike) -> tuple[Vector, NDArray[np.float64] | float]:
+    """The ray from P perpendicular to the plane: v̂ and the a where it meets the plane.
+
+    The lecture shoots v̂ = ±(A, B, C)/√(A² + B² + C²) from P and solves
+    A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0 for a; if a < 0 it uses −v̂
+    instead. With that sign rule a ≥ 0 is the distance from P to the plane.
+
+    Parameters
+    ----------
+    P : (3,) or (N, 3) float
+    plane : (A, B, C, D)
+
+    Returns
+    -------
+    v : (3,) or (N, 3) float
+        The unit v̂ that points from P towards the plane (+n̂ when P lies on it).
+    a : float or (N,) float
+        The distance from P to the plane, a ≥ 0.
+
+    Examples
+    --------
+    P lies 3 above the plane z = 0, so the ray points down and a = 3:
+
+    >>> v, a = perpendicular_ray([1.0, 2.0, 3.0], (0, 0, 1, 0))
+    >>> v.tolist(), a
+    ([0.0, 0.0, -1.0], 3.0)
+    """
+    plane = as_plane(plane)
+    points, single = _as_points(P, "P")
+    unit_normal = plane.unit_normal
+    a_plus = ray_plane_parameter(points, np.broadcast_to(unit_normal, points.shape),
+                                 unit_normal, plane.D / np.linalg.norm(plane.normal))
+    sign = np.where(a_plus < 0, -1.0, 1.0)
+    # + 0.0 turns the −0.0 components of a flipped normal into 0.0 for display.
+    v = sign[:, None] * unit_normal + 0.0
+    a = sign * a_plus
+    return _shape_back(v, single), _shape_back(a, single)
+
+
+def project_point_onto_plane(P: ArrayLike, plane: PlaneLike) -> Point:
+    """P₁, the foot of the perpendicular from P onto the plane A·x + B·y + C·z + D = 0.
+
+    P₁ = P + a·v̂ with a and v̂ from :func:`perpendicular_ray`, evaluated as
+    P₁ = P − (n·P + D)/(n·n) · n so that no square root enters.
+
+    Parameters
+    ----------
+    P : (3,) or (N, 3) float
+    plane : (A, B, C, D)
+
+    Returns
+    -------
+    P1 : (3,) or (N, 3) float
+
+    Examples
+    --------
+    The projected point lies on the plane:
+
+    >>> plane = Plane(1, 2, 2, -6)
+    >>> P1 = project_point_onto_plane([4.0, 5.0, 6.0], plane)
+    >>> bool(abs(plane.signed_distance(P1)) < 1e-12)
+    True
+    """
+    plane = as_plane(plane)
+    points, single = _as_points(P, "P")
+    P1 = _project_onto_plane(points, plane)
+    return _shape_back(P1, single)
+
+
+def _project_onto_plane(points: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
+    normal = plane.normal
+    a_over_norm = (points @ normal + plane.D) / (normal @ normal)
+    return points - a_over_norm[:, None] * normal
+
+
+def project_segment_onto_plane(P: ArrayLike, u: ArrayLike, l: ArrayLike, plane: PlaneLike):
+    """Project the segment PQ, Q = P + l·û, orthogonally onto the plane.
+
+    The lecture shoots a ray ⊥ to the plane from P (meeting it at P₁, parameter a) and
+    one from Q (meeting it at Q₁, parameter b) and measures t = |P₁Q₁|. That length is
+    t(l) = l·√(1 − (û·n̂)²): linear in l. It is computed in that form, from the
+    in-plane part of l·û, rather than by subtracting P₁ from Q₁, which would lose
+    digits when the segment is short and far from the origin.
+
+    Parameters
+    ----------
+    P : (3,) or (N, 3) float
+    u : (3,) or (N, 3) float
+        The direction û of the segment; any non-zero length, normalised here.
+    l : float or (N,) float
+        The length of PQ, l ≥ 0.
+    plane : (A, B, C, D)
+
+    Returns
+    -------
+    P1, Q1 : (3,) or (N, 3) float
+    t : float or (N,) float
+        The length of the projected segment P₁Q₁, 0 ≤ t ≤ l.
+    """
+    plane = as_plane(plane)
+    points = _as_points(P, "P")
+    directions = _as_directions(u, "u")
+    lengths = _as_scalars(l, "l", non_negative=True)
+    count, single = _common_count(P=points, u=directions, l=lengths)
+    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
+    u_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
+    l_rows = np.broadcast_to(lengths[0], (count,)) if lengths[1] else lengths[0]
+
+    Q = P_rows + l_rows[:, None] * u_rows
+    P1 = _project_onto_plane(P_rows, plane)
+    Q1 = _project_onto_plane(Q, plane)
+    unit_normal = plane.unit_normal
+    along_normal = u_rows @ unit_normal
+    in_plane = u_rows - along_normal[:, None] * unit_normal
+    t = l_rows * np.linalg.norm(in_plane, axis=1)
+    return _shape_back(P1, single), _shape_back(Q1, single), _shape_back(t, single)
+
+
+# --------------------------------------------------------------------------------------
+# Perspective projection from a camera onto a screen
+# --------------------------------------------------------------------------------------
+
+
+def _check_camera(cameras: NDArray[np.float64], plane: Plane, single: bool) -> NDArray[np.float64]:
+    """Reject a camera on its screen; return h = −(n·camera + D), which is never 0."""
+    normal = plane.normal
+    h = -(cameras @ normal + plane.D)
+    scale = _scene_scale(cameras, np.full(len(cameras), plane.D / np.linalg.norm(normal)))
+    on_screen = np.abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale
+    if np.any(on_screen):
+        raise ValueError(
+            "the camera lies on its screen A·x + B·y + C·z + D = 0"
+            f"{_first_bad_row(on_screen, single)}: every ray from it meets the screen at "
+            "the camera itself, so nothing can be projected; move the camera off the screen"
+        )
+    return h
+
+
+def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.float64],
+                            plane: Plane, h: NDArray[np.float64], single: bool, name: str = "P"):
+    """v̂ from the camera to the points and the a where the ray meets the screen, checked."""
+    offsets = points - cameras
+    distances = np.linalg.norm(offsets, axis=1)
+    at_camera = distances <= TOL.degenerate * _scene_scale(points, cameras)
+    if np.any(at_camera):
+        raise ValueError(
+            f"{name} is at the camera{_first_bad_row(at_camera, single)}: the direction "
+            f"v̂ from the camera to {name} is undefined"
+        )
+    v = offsets / distances[:, None]
+    unit_normal = plane.unit_normal
+    cosine = v @ unit_normal
+    parallel = np.abs(cosine) < TOL.parallel
+    if np.any(parallel):
+        raise ValueError(
+            f"the ray from the camera through {name} is parallel to the screen"
+            f"{_first_bad_row(parallel, single)}: {name} lies in the camera's plane (the "
+            "plane through the camera parallel to the screen) and its image is at infinity"
+        )
+    a = h / (v @ plane.normal)
+    behind = a <= 0
+    if np.any(behind):
+        raise ValueError(
+            f"{name} is behind the camera{_first_bad_row(behind, single)}: the ray from the "
+            f"camera through {name} meets the screen behind the camera (a ≤ 0), so the "
+            "camera cannot see it"
+        )
+    return v, a
+
+
+def _perspective_rows(P: ArrayLike, camera: ArrayLike, plane: PlaneLike):
+    """Checked rows for the ray from the camera through P: (camera, v̂, a, single)."""
+    plane = as_plane(plane, "screen")
+    points = _as_points(P, "P")
+    cameras = _as_points(camera, "camera")
+    count, single = _common_count(P=points, camera=cameras)
+    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
+    C_rows = np.broadcast_to(cameras[0], (count, 3)) if cameras[1] else cameras[0]
+    h = _check_camera(C_rows, plane, single)
+    v, a = _perspective_parameters(P_rows, C_rows, plane, h, single)
+    return C_rows, v, a, single
+
+
+def perspective_ray(P: ArrayLike, camera: ArrayLike, plane: PlaneLike):
+    """The ray from the camera through P: v̂ and the a where it meets the screen.
+
+    v̂ = (P − camera)/|P − camera| and a solves
+    A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0.
+
+    Parameters
+    ----------
+    P, camera : (3,) or (N, 3) float
+    plane : (A, B, C, D)
+        The screen.
+
+    Returns
+    -------
+    v : (3,) or (N, 3) float
+    a : float or (N,) float
+        The distance from the camera to P₁ along v̂, a > 0.
+
+    Raises
+    ------
+    ValueError
+        For a camera on its screen, P at the camera, a ray parallel to the screen or
+        P behind the camera (a ≤ 0).
+    """
+    _, v, a, single = _perspective_rows(P, camera, plane)
+    return _shape_back(v, single), _shape_back(a, single)
+
+
+def perspective_project_point(P: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
+    """P₁, where the ray from the camera through P meets the screen: camera + a·v̂.
+
+    Parameters
+    ----------
+    P, camera : (3,) or (N, 3) float
+    plane : (A, B, C, D)
+        The screen.
+
+    Returns
+    -------
+    P1 : (3,) or (N, 3) float
+
+    Raises
+    ------
+    ValueError
+        As :func:`perspective_ray`.
+
+    Examples
+    --------
+    A camera at the origin, the screen z = 1, P at depth 4: the image shrinks by 4.
+
+    >>> perspective_project_point([2.0, 4.0, 4.0], [0, 0, 0], (0, 0, 1, -1)).tolist()
+    [0.5, 1.0, 1.0]
+    """
+    C_rows, v, a, single = _perspective_rows(P, camera, plane)
+    P1 = C_rows + a[:, None] * v
+    return _shape_back(P1, single)
+
+
+def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
+                                camera: ArrayLike, plane: PlaneLike):
+    """Project the segment PQ, Q = P + l·û, from the camera onto the screen.
+
+    The lecture shoots a ray from the camera along v̂ (through P, meeting the screen at
+    P₁) and one along ŵ (through Q, meeting it at Q₁; ŵ contains l) and measures
+    t = |P₁Q₁|. Unlike the orthogonal case t(l) is not linear in l: it tends to the
+    distance from P₁ to the vanishing point as l → ∞.
+
+    Parameters
+    ----------
+    P : (3,) or (N, 3) float
+    u : (3,) or (N, 3) float
+        The direction û of the segment; any non-zero length, normalised here.
+    l : float or (N,) float
+        The length of PQ, l ≥ 0.
+    camera : (3,) or (N, 3) float
+    plane : (A, B, C, D)
+        The screen.
+
+    Returns
+    -------
+    P1, Q1 : (3,) or (N, 3) float
+    t : float or (N,) float
+        The length of the image P₁Q₁ on the screen.
+
+    Raises
+    ------
+    ValueError
+        As :func:`perspective_ray` for P or Q, and when the segment crosses the camera's
+        plane (part of it is behind the camera, so t(l) is not the length of an image).
+    """
+    plane = as_plane(plane, "screen")
+    points = _as_points(P, "P")
+    directions = _as_directions(u, "u")
+    lengths = _as_scalars(l, "l", non_negative=True)
+    cameras = _as_points(camera, "camera")
+    count, single = _common_count(P=points, u=directions, l=lengths, camera=cameras)
+    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
+    u_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
+    l_rows = np.broadcast_to(lengths[0], (count,)) if lengths[1] else lengths[0]
+    C_rows = np.broadcast_to(cameras[0], (count, 3)) if cameras[1] else cameras[0]
+
+    h = _check_camera(C_rows, plane, single)
+    v, a = _perspective_parameters(P_rows, C_rows, plane, h, single, "P")
+    Q = P_rows + l_rows[:, None] * u_rows
+    # P is in front of the camera; Q must be on the same side of the camera's plane,
+    # and then (by linearity) so is every point of PQ.
+    front_side = np.sign(h)
+    Q_depth = ((Q - C_rows) @ plane.normal) * front_side
+    crosses = Q_depth <= TOL.degenerate * _scene_scale(Q, C_rows) * np.linalg.norm(plane.normal)
+    if np.any(crosses):
+        raise ValueError(
+            "the segment PQ crosses the camera's plane (the plane through the camera "
+            f"parallel to the screen){_first_bad_row(crosses, single)}: part of it is behind "
+            "the camera, so t(l) is not the length of an image; shorten l or turn û"
+        )
+    w, b = _perspective_parameters(Q, C_rows, plane, h, single, "Q")
+    P1 = C_rows + a[:, None] * v
+    Q1 = C_rows + b[:, None] * w
+    t = np.linalg.norm(Q1 - P1, axis=1)
+    return _shape_back(P1, single), _shape_back(Q1, single), _shape_back(t, single)
+
+
+def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
+    """Where the image Q₁ of Q = P + l·û tends as l → ∞, for any P in front of the camera.
+
+    The limit of the ray from the camera through Q is the ray along û itself, so the
+    vanishing point is camera + (h / (n·û))·û with h = −(n·camera + D): every line
+    along û, wherever it starts, runs towards this one point of the screen.
+
+    Parameters
+    ----------
+    u : (3,) float
+        The direction û; any non-zero length.
+    camera : (3,) float
+    plane : (A, B, C, D)
+        The screen.
+
+    Returns
+    -------
+    V : (3,) float
+
+    Raises
+    ------
+    ValueError
+        When û is parallel to the screen (parallel lines stay parallel in the image: no
+        vanishing point), or when û points back past the camera (a long enough
+        segment goes behind the camera).
+    """
+    plane = as_plane(plane, "screen")
+    directions, single_u = _as_directions(u, "u")
+    cameras, single_c = _as_points(camera, "camera")
+    if not (single_u and single_c):
+        raise ValueError("vanishing_point takes one direction u of shape (3,) and one camera")
+    h = _check_camera(cameras, plane, True)
+    cosine = float(directions[0] @ plane.unit_normal)
+    if abs(cosine) < TOL.parallel:
+        raise ValueError(
+            "û is parallel to the screen: lines along û stay parallel in the image and have "
+            "no vanishing point (t(l) grows linearly without bound)"
+        )
+    if cosine * h[0] <= 0:
+        raise ValueError(
+            "û points away from the screen, back past the camera: a long enough segment "
+            "along û goes behind the camera, so its image has no vanishing point"
+        )
+    return cameras[0] + (h[0] / (directions[0] @ plane.normal)) * directions[0]
+
+
+# --------------------------------------------------------------------------------------
+# The sphere and spherical coordinates
+# --------------------------------------------------------------------------------------
+
+
+def _as_angles(theta: ArrayLike, phi: ArrayLike):
+    thetas = np.asarray(theta, dtype=float)
+    phis = np.asarray(phi, dtype=float)
+    if not (np.all(np.isfinite(thetas)) and np.all(np.isfinite(phis))):
+        raise ValueError("θ and φ contain NaN or inf; the angles must be finite numbers (radians)")
+    try:
+        thetas, phis = np.broadcast_arrays(thetas, phis)
+    except ValueError:
+        raise ValueError(
+            f"θ has shape {thetas.shape} and φ has shape {phis.shape}; they must have "
+            "the same shape (or one of them be a single number)"
+        ) from None
+    return thetas, phis
+
+
+def _as_sphere(centre: ArrayLike, r: ArrayLike) -> tuple[NDArray[np.float64], float]:
+    centres, single = _as_points(centre, "centre", what="the centre (h, k, l)")
+    if not single:
+        raise ValueError("centre must be one point (h, k, l) of shape (3,)")
+    radius = np.asarray(r, dtype=float) if np.isscalar(r) or np.ndim(r) == 0 else None
+    if radius is None:
+        raise ValueError(f"r must be one number, the radius, not an array of shape {np.shape(r)}")
+    if not np.isfinite(radius) or radius <= 0:
+        raise ValueError(f"the radius r must be a finite positive number, got {float(radius)!r}")
+    return centres[0], float(radius)
+
+
+def spherical_basis(theta: ArrayLike, phi: ArrayLike):
+    """The right-handed orthonormal frame (û_r, û_θ, û_φ) at the angles θ, φ.
+
+    û_r = (sin θ cos φ, sin θ sin φ, cos θ) is the outward normal;
+    û_θ = (cos θ cos φ, cos θ sin φ, −sin θ) and û_φ = (−sin φ, cos φ, 0) span the
+    tangent plane. They are the normalised partial derivatives of the parametric
+    form (see :func:`course.symbolic.spherical_basis`). At the poles (sin θ = 0)
+    ∂/∂φ vanishes; û_φ is then its limit, and the frame is still orthonormal.
+
+    Parameters
+    ----------
+    theta : float or array
+        θ, the polar angle from +z, in radians.
+    phi : float or array
+        φ, the azimuth in the xy-plane from +x, in radians.
+
+    Returns
+    -------
+    u_r, u_theta, u_phi : (3,) or (..., 3) float
+        One frame for scalar angles, else one per broadcast pair (θ, φ).
+    """
+    thetas, phis = _as_angles(theta, phi)
+    sin_t, cos_t = np.sin(thetas), np.cos(thetas)
+    sin_p, cos_p = np.sin(phis), np.cos(phis)
+    u_r = np.stack([sin_t * cos_p, sin_t * sin_p, cos_t], axis=-1)
+    u_theta = np.stack([cos_t * cos_p, cos_t * sin_p, -sin_t], axis=-1)
+    u_phi = np.stack([-sin_p, cos_p, np.zeros_like(phis)], axis=-1)
+    return u_r, u_theta, u_phi
+
+
+def spherical_point(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLike) -> Point:
+    """The point (h, k, l) + r·û_r(θ, φ) of the sphere: the parametric form.
+
+    Parameters
+    ----------
+    centre : (3,) float
+        (h, k, l).
+    r : float
+        The radius, r > 0.
+    theta, phi : float or array
+        θ from +z and φ from +x, in radians.
+
+    Returns
+    -------
+    P : (3,) or (..., 3) float
+
+    Examples
+    --------
+    The point satisfies the implicit form (x − h)² + (y − k)² + (z − l)² = r²:
+
+    >>> P = spherical_point([1.0, 2.0, 3.0], 2.0, 0.7, 1.9)
+    >>> bool(abs(((P - [1.0, 2.0, 3.0]) ** 2).sum() - 4.0) < 1e-12)
+    True
+    """
+    centre_point, radius = _as_sphere(centre, r)
+    u_r, _, _ = spherical_basis(theta, phi)
+    return centre_point + radius * u_r
+
+
+def tangent_plane(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLike):
+    """The tangent plane at P(θ, φ): normal û_r, through P.
+
+    Returns (A, B, C) = û_r and D = −û_r·P, so that the signed distance of a point to
+    the plane is its height above the sphere's surface there.
+
+    Returns
+    -------
+    plane : Plane for scalar angles, else an (..., 4) float array of (A, B, C, D) rows
+    """
+    centre_point, radius = _as_sphere(centre, r)
+    u_r, _, _ = spherical_basis(theta, phi)
+    P = centre_point + radius * u_r
+    D = -np.sum(u_r * P, axis=-1)
+    if u_r.ndim == 1:
+        return Plane(float(u_r[0]), float(u_r[1]), float(u_r[2]), float(D))
+    return np.concatenate([u_r, D[..., None]], axis=-1)
+
+
+# --------------------------------------------------------------------------------------
+# Ray–sphere intersection
+# --------------------------------------------------------------------------------------
+
+_CASE_NAMES = np.array(["none", "tangent", "two"])
+
+
+class RaySphereIntersection(NamedTuple):
+    """Where the ray E + t·v̂ meets the sphere, for one ray or for N.
+
+    Attributes
+    ----------
+    case : str or (N,) str
+        ``"two"`` (b² − 4ac > 0: P1 and P2), ``"tangent"`` (b² − 4ac = 0: P1 = P2) or
+        ``"none"`` (b² − 4ac < 0: no intersection).
+    t1, t2 : float or (N,) float
+        The roots t1 ≤ t2, distances along the unit v̂; equal when tangent, NaN when none.
+    P1, P2 : (3,) or (N, 3) float
+        E + t1·v̂ and E + t2·v̂; NaN rows when none.
+    t_visible : float or (N,) float
+        What the eye sees: the smallest t ≥ 0, i.e. t1, or t2 when the eye is inside the
+        sphere; NaN when there is no intersection or the sphere is entirely behind the
+        eye (then b² − 4ac > 0, yet nothing is visible).
+    discriminant : float or (N,) float
+        b² − 4ac of the lecture's quadratic for the unit v̂ (a = 1), = 4Δ.
+    """
+
+    case: str | NDArray[np.str_]
+    t1: float | NDArray[np.float64]
+    t2: float | NDArray[np.float64]
+    P1: Point
+    P2: Point
+    t_visible: float | NDArray[np.float64]
+    discriminant: float | NDArray[np.float64]
+
+
+def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> RaySphereIntersection:
+    """Intersect the ray E + t·v̂ with the sphere (x − h)² + (y − k)² + (z − l)² = r².
+
+    The lecture substitutes the ray into the implicit form and solves
+    a·t² + b·t + c = 0 with t = −b/2a ± √(b² − 4ac)/2a. That literal formula loses
+    its digits for far or small spheres; this function uses the Ray Tracing Gems
+    ch. 7 form (:func:`ray_sphere_roots`), whose roots stay within a few ulp of the
+    exact ones up to distance/radius = 10¹⁰.
+
+    A ray is "tangent" when it passes the centre within ``TOL.tangent·r +
+    TOL.rounding·|E − centre|`` of the radius (see :class:`course.tolerances.Tolerances`);
+    it then reports t1 = t2 = the parameter of its closest approach.
+
+    Parameters
+    ----------
+    E : (3,) or (N, 3) float
+        The eye (x₀, y₀, z₀).
+    v : (3,) or (N, 3) float
+        The ray direction; any non-zero length, normalised here so that t is a distance.
+    centre : (3,) float
+        (h, k, l).
+    r : float
+        The radius, r > 0.
+
+    Returns
+    -------
+    RaySphereIntersection
+        Scalars and (3,) points for one ray; (N,) and (N, 3) arrays for N rays.
+
+    Examples
+    --------
+    An eye 5 in front of the unit sphere sees it at t = 4; the ray leaves at t = 6:
+
+    >>> hit = intersect_ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 1.0)
+    >>> hit.case, hit.t1, hit.t2, hit.t_visible
+    ('two', 4.0, 6.0, 4.0)
+    """
+    centre_point, radius = _as_sphere(centre, r)
+    eyes = _as_points(E, "E", what="the eye")
+    directions = _as_directions(v, "v")
+    count, single = _common_count(E=eyes, v=directions)
+    E_rows = np.broadcast_to(eyes[0], (count, 3)) if eyes[1] else eyes[0]
+    d_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
+
+    f = E_rows - centre_point
+    delta, t1, t2, miss_distance = ray_sphere_roots(f, d_rows, radius)
+    f_length = np.linalg.norm(f, axis=1)
+    band = TOL.tangent * radius + TOL.rounding * f_length
+    gap = miss_distance - radius
+    tangent = np.abs(gap) <= band
+    two = (gap < -band)
+    # Grazing rays: both roots collapse onto the closest approach t = −f·d̂.
+    closest = -np.einsum("ij,ij->i", f, d_rows)
+    t1 = np.where(tangent, closest, np.where(two, t1, np.nan))
+    t2 = np.where(tangent, closest, np.where(two, t2, np.nan))
+    code = two.astype(np.int8) * 2 + tangent.astype(np.int8)
+    t_visible = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
+    P1 = E_rows + t1[:, None] * d_rows
+    P2 = E_rows + t2[:, None] * d_rows
+    discriminant = 4.0 * np.where(tangent, 0.0, delta)
+    case = _CASE_NAMES[code]
+    if single:
+        return RaySphereIntersection(str(case[0]), float(t1[0]), float(t2[0]), P1[0], P2[0],
+                                     float(t_visible[0]), float(discriminant[0]))
+    return RaySphereIntersection(case, t1, t2, P1, P2, t_visible, discriminant)

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Set up everything the workbook needs on a fresh machine with Python >= 3.11:
+# the OS libraries for off-screen rendering (Mesa EGL) and a virtual environment
+# in .venv with the workbook and its test tools. Safe to run again: it only does
+# what is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PYTHON=${PYTHON:-python3}
+VENV=${VENV:-.venv}
+EXTRAS=${EXTRAS:-test}
+
+# Off-screen rendering without a display uses EGL (Mesa's llvmpipe): these four
+# Debian/Ubuntu packages provide libEGL, the Mesa EGL vendor library, GBM and swrast.
+os_packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
+missing=()
+if command -v dpkg-query >/dev/null 2>&1; then
+  for package in "${os_packages[@]}" ${EXTRA_OS_PACKAGES:-}; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" \
+      || missing+=("$package")
+  done
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ]; then
+    echo "Installing OS packages: ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  else
+    echo "Missing OS packages for off-screen rendering: ${missing[*]}" >&2
+    echo "Install them with: sudo apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+fi
+
+if [ ! -x "$VENV/bin/python" ]; then
+  "$PYTHON" -m venv "$VENV"
+fi
+stamp="$VENV/.installed-$EXTRAS"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+  "$VENV/bin/python" -m pip install --quiet --upgrade pip
+  "$VENV/bin/python" -m pip install --quiet -e ".[$EXTRAS]"
+  touch "$stamp"
+fi
