@@ -1,0 +1,774 @@
+"""A small ray tracer built from the lecture's own formulas.
+
+The camera sits at E and looks through a screen A·x + B·y + C·z + D = 0, as in the
+perspective projection of the lecture: every pixel is a point P₁ on the screen, and
+the primary ray E + t·v̂ with v̂ = (P₁ − E)/|P₁ − E| goes through it. The ray meets
+spheres (the quadratic a·t² + b·t + c = 0 of the lecture, solved in the Ray Tracing
+Gems form by :func:`course.numeric.ray_sphere_roots`) and planes (the a of
+A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0, solved by
+:func:`course.numeric.ray_plane_parameter`). The nearest hit with t > 0 is what the
+pixel shows; its brightness follows Lambert's law with the normal û_r at the hit; a
+shadow ray from the hit towards the light decides whether the light is blocked; a
+mirror surface adds one bounce.
+
+Everything is vectorised over the pixels with NumPy in float64 and computed tile by
+tile (a few rows of the image at a time), so memory stays bounded for any image size.
+
+A scene is plain data (:class:`Scene` with :class:`Sphere`, :class:`PlaneSurface`,
+:class:`Camera` and :class:`Light`) that a student can edit:
+
+>>> scene = lecture_scene()
+>>> image = render(scene, 64, 36)
+>>> image.shape, bool(image.min() >= 0.0), bool(image.max() <= 1.0)
+((36, 64, 3), True, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
+from course.tolerances import TOL
+
+__all__ = [
+    "Sphere",
+    "PlaneSurface",
+    "Camera",
+    "Light",
+    "Scene",
+    "lecture_scene",
+    "check_scene",
+    "ScreenFrame",
+    "screen_frame",
+    "pixel_centres",
+    "primary_rays",
+    "Hits",
+    "nearest_hits",
+    "trace",
+    "shadow_rays_blocked",
+    "render",
+]
+
+Colour = tuple[float, float, float]
+
+
+# --------------------------------------------------------------------------------------
+# The scene: plain data
+# --------------------------------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Sphere:
+    """The sphere (x − h)² + (y − k)² + (z − l)² = r².
+
+    Attributes
+    ----------
+    centre : (h, k, l)
+    r : float
+        The radius, r > 0.
+    colour : (red, green, blue), each in [0, 1]
+    mirror : float
+        The fraction of light the surface reflects like a mirror, in [0, 1]; the
+        rest is diffuse (Lambert).
+    """
+
+    centre: Sequence[float]
+    r: float
+    colour: Colour = (0.8, 0.8, 0.8)
+    mirror: float = 0.0
+
+
+@dataclasses.dataclass
+class PlaneSurface:
+    """The plane A·x + B·y + C·z + D = 0 as a surface of the scene.
+
+    Attributes
+    ----------
+    plane : (A, B, C, D)
+    colour : (red, green, blue), each in [0, 1]
+    mirror : float
+        As for :class:`Sphere`.
+    checker : float or None
+        The side of the squares of a checkerboard drawn on the plane (the dark squares
+        have half the colour), or None for a plain colour.
+    """
+
+    plane: Sequence[float]
+    colour: Colour = (0.8, 0.8, 0.8)
+    mirror: float = 0.0
+    checker: float | None = None
+
+
+@dataclasses.dataclass
+class Camera:
+    """The camera at E looking through its screen A·x + B·y + C·z + D = 0.
+
+    The screen is the rectangle on that plane centred on the foot of the perpendicular
+    from E (the point of the screen straight ahead), ``width`` wide, as high as the
+    image's aspect ratio makes it (square pixels), and upright: its vertical side is
+    ``up`` projected onto the screen.
+
+    Attributes
+    ----------
+    E : (x_c, y_c, z_c)
+        The camera, the eye of the primary rays.
+    screen : (A, B, C, D)
+    width : float
+        The width of the screen rectangle, in scene units.
+    up : (3,) float
+        Which way is up in the picture; must not be perpendicular to the screen.
+    """
+
+    E: Sequence[float]
+    screen: Sequence[float]
+    width: float
+    up: Sequence[float] = (0.0, 1.0, 0.0)
+
+
+@dataclasses.dataclass
+class Light:
+    """A point light at ``position`` with brightness ``intensity`` (no fall-off)."""
+
+    position: Sequence[float]
+    intensity: float = 1.0
+
+
+@dataclasses.dataclass
+class Scene:
+    """Everything :func:`render` needs.
+
+    Attributes
+    ----------
+    camera : Camera
+    light : Light
+    spheres : list of Sphere
+    planes : list of PlaneSurface
+    ambient : float
+        The brightness of a surface that the light does not reach, in [0, 1], so that
+        shadows are dark but not black.
+    background : (red, green, blue)
+        The colour of a ray that hits nothing.
+    shadow_offset : float
+        How far (in scene units) a shadow ray or a mirror ray starts off the surface,
+        along the normal. A hit point computed in float64 lies off the surface by
+        rounding, ~1e-16 times its distance from the origin; a ray started there
+        can hit its own surface at t ≈ 1e-16 and shadow it ("shadow acne").
+        1e-6 is far above that rounding for any scene smaller than ~10⁸ units and far
+        below anything visible. Set it to 0 to see the acne.
+    """
+
+    camera: Camera
+    light: Light
+    spheres: list[Sphere] = dataclasses.field(default_factory=list)
+    planes: list[PlaneSurface] = dataclasses.field(default_factory=list)
+    ambient: float = 0.15
+    background: Colour = (0.62, 0.75, 0.92)
+    shadow_offset: float = 1e-6
+
+
+def lecture_scene() -> Scene:
+    """Three spheres (one a mirror) on a checkered ground plane y = 0, and one light.
+
+    The camera at E = (0, 1.6, 6) looks along −z through the screen z = 5 (the plane
+    0·x + 0·y + 1·z − 5 = 0), so that +x is to the right and +y is up in the picture.
+
+    >>> scene = lecture_scene()
+    >>> len(scene.spheres), len(scene.planes)
+    (3, 1)
+    """
+    return Scene(
+        camera=Camera(E=(0.0, 1.6, 6.0), screen=(0.0, 0.0, 1.0, -5.0), width=1.6),
+        light=Light(position=(-4.0, 6.0, 5.0)),
+        spheres=[
+            Sphere(centre=(0.0, 1.0, 0.0), r=1.0, colour=(0.85, 0.25, 0.2)),
+            Sphere(centre=(-2.3, 0.7, -1.2), r=0.7, colour=(0.2, 0.45, 0.85)),
+            Sphere(centre=(2.1, 0.9, -1.0), r=0.9, colour=(0.9, 0.9, 0.9), mirror=0.6),
+        ],
+        planes=[PlaneSurface(plane=(0.0, 1.0, 0.0, 0.0), colour=(0.85, 0.8, 0.7), checker=1.0)],
+    )
+
+
+# --------------------------------------------------------------------------------------
+# Input checks
+# --------------------------------------------------------------------------------------
+
+
+def _as_vector(value, name: str, what: str = "a point (x, y, z)") -> NDArray[np.float64]:
+    try:
+        vector = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be {what}, not {value!r}") from None
+    if vector.shape != (3,):
+        raise ValueError(f"{name} has shape {vector.shape}; {what} needs 3 coordinates")
+    if not np.all(np.isfinite(vector)):
+        raise ValueError(f"{name} contains NaN or inf; every coordinate must be a finite number")
+    return vector
+
+
+def _check_fraction(value, name: str) -> float:
+    number = float(value)
+    if not 0.0 <= number <= 1.0:
+        raise ValueError(f"{name} must be between 0 and 1, got {number!r}")
+    return number
+
+
+def _check_colour(value, name: str) -> NDArray[np.float64]:
+    colour = _as_vector(value, name, what="a colour (red, green, blue)")
+    if np.any(colour < 0) or np.any(colour > 1):
+        raise ValueError(f"{name} = {tuple(colour.tolist())}; each of red, green, blue must be in [0, 1]")
+    return colour
+
+
+def _check_image_size(width, height) -> tuple[int, int]:
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {value!r}")
+    return int(width), int(height)
+
+
+def check_scene(scene: Scene) -> None:
+    """Raise ValueError, in the lecture's words, for anything :func:`render` cannot draw.
+
+    Checked: every sphere has a finite centre (h, k, l) and r > 0; every plane is a
+    plane (A, B, C) ≠ 0; colours lie in [0, 1]; the camera is not on its screen, the
+    screen has a positive width and ``up`` is not perpendicular to the screen; the
+    light is a finite point with intensity ≥ 0.
+    """
+    if not isinstance(scene, Scene):
+        raise ValueError(f"scene must be a Scene (see lecture_scene()), not {type(scene).__name__}")
+    for index, sphere in enumerate(scene.spheres):
+        name = f"spheres[{index}]"
+        _as_vector(sphere.centre, f"{name}.centre", what="the centre (h, k, l)")
+        radius = float(sphere.r)
+        if not np.isfinite(radius) or radius <= 0:
+            raise ValueError(f"{name}: the radius r must be a finite positive number, got {radius!r}")
+        _check_colour(sphere.colour, f"{name}.colour")
+        _check_fraction(sphere.mirror, f"{name}.mirror")
+    for index, surface in enumerate(scene.planes):
+        name = f"planes[{index}]"
+        as_plane(surface.plane, f"{name}.plane")
+        _check_colour(surface.colour, f"{name}.colour")
+        _check_fraction(surface.mirror, f"{name}.mirror")
+        if surface.checker is not None and not float(surface.checker) > 0:
+            raise ValueError(f"{name}.checker is the side of a square: it must be > 0 or None")
+    screen_frame(scene.camera, 1, 1)
+    _as_vector(scene.light.position, "light.position")
+    if not float(scene.light.intensity) >= 0:
+        raise ValueError(f"light.intensity must be ≥ 0, got {scene.light.intensity!r}")
+    _check_fraction(scene.ambient, "ambient")
+    _check_colour(scene.background, "background")
+    if not float(scene.shadow_offset) >= 0:
+        raise ValueError(f"shadow_offset is a distance: it must be ≥ 0, got {scene.shadow_offset!r}")
+
+
+# --------------------------------------------------------------------------------------
+# The camera and its screen
+# --------------------------------------------------------------------------------------
+
+
+class ScreenFrame(NamedTuple):
+    """Where the screen rectangle lies.
+
+    Attributes
+    ----------
+    E : (3,) float
+        The camera.
+    centre : (3,) float
+        The foot of the perpendicular from E onto the screen: the middle of the picture.
+    right, up : (3,) float
+        Unit vectors along the screen's horizontal and vertical sides; right = forward × up.
+    forward : (3,) float
+        The unit normal of the screen that points from E towards it.
+    width, height : float
+        The size of the screen rectangle in scene units.
+    """
+
+    E: NDArray[np.float64]
+    centre: NDArray[np.float64]
+    right: NDArray[np.float64]
+    up: NDArray[np.float64]
+    forward: NDArray[np.float64]
+    width: float
+    height: float
+
+
+def screen_frame(camera: Camera, width: int, height: int) -> ScreenFrame:
+    """The screen rectangle of ``camera`` for an image of width × height pixels.
+
+    Examples
+    --------
+    The lecture scene's camera at z = 6 looks along −z at the screen z = 5:
+
+    >>> frame = screen_frame(lecture_scene().camera, 640, 360)
+    >>> frame.centre.tolist(), frame.forward.tolist(), frame.right.tolist()
+    ([0.0, 1.6, 5.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0])
+    """
+    pixels_wide, pixels_high = _check_image_size(width, height)
+    screen = as_plane(camera.screen, "camera.screen")
+    E = _as_vector(camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
+    up_wanted = _as_vector(camera.up, "camera.up", what="a direction")
+    screen_width = float(camera.width)
+    if not (np.isfinite(screen_width) and screen_width > 0):
+        raise ValueError(f"camera.width is the width of the screen: it must be > 0, got {camera.width!r}")
+    normal = screen.normal
+    h = -(normal @ E + screen.D)
+    scale = max(1.0, float(np.max(np.abs(E))), abs(screen.D) / np.linalg.norm(normal))
+    if abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale:
+        raise ValueError(
+            "the camera lies on its screen A·x + B·y + C·z + D = 0: every ray from it meets "
+            "the screen at the camera itself; move the camera off the screen"
+        )
+    forward = np.sign(h) * screen.unit_normal
+    centre = E + (h / (normal @ normal)) * normal
+    up_in_screen = up_wanted - (up_wanted @ forward) * forward
+    up_length = np.linalg.norm(up_in_screen)
+    if up_length <= TOL.degenerate * max(1.0, float(np.linalg.norm(up_wanted))):
+        raise ValueError(
+            "camera.up is perpendicular to the screen (or zero): it gives no direction on the "
+            "screen for 'up'; choose an up that lies (partly) in the screen"
+        )
+    up = up_in_screen / up_length
+    right = np.cross(forward, up)
+    # + 0.0 turns −0.0 into 0.0 so that printed frames read naturally.
+    return ScreenFrame(E, centre + 0.0, right + 0.0, up + 0.0, forward + 0.0,
+                       screen_width, screen_width * pixels_high / pixels_wide)
+
+
+def _pixel_offsets(frame: ScreenFrame, width: int, height: int):
+    """Horizontal offsets of the pixel columns and vertical offsets of the rows from the centre."""
+    across = ((np.arange(width) + 0.5) / width - 0.5) * frame.width
+    down = (0.5 - (np.arange(height) + 0.5) / height) * frame.height
+    return across, down
+
+
+def pixel_centres(camera: Camera, width: int, height: int) -> NDArray[np.float64]:
+    """P₁ for every pixel: the centres of the pixels on the screen, shape (height, width, 3).
+
+    Row 0 is the top of the picture, column 0 its left side, as in an image array.
+    """
+    frame = screen_frame(camera, width, height)
+    across, down = _pixel_offsets(frame, width, height)
+    return (frame.centre + across[None, :, None] * frame.right
+            + down[:, None, None] * frame.up)
+
+
+def primary_rays(camera: Camera, width: int, height: int) -> NDArray[np.float64]:
+    """v̂ = (P₁ − E)/|P₁ − E| for every pixel, shape (height, width, 3)."""
+    offsets = pixel_centres(camera, width, height) - _as_vector(camera.E, "camera.E")
+    return offsets / np.linalg.norm(offsets, axis=-1, keepdims=True)
+
+
+# --------------------------------------------------------------------------------------
+# The scene packed into arrays, once per render
+# --------------------------------------------------------------------------------------
+
+
+class _Packed(NamedTuple):
+    """The scene as arrays; object k < n_spheres is a sphere, the rest are planes."""
+
+    centres: NDArray[np.float64]        # (S, 3)
+    radii: NDArray[np.float64]          # (S,)
+    plane_normals: NDArray[np.float64]  # (P, 3), (A, B, C) as given
+    plane_D: NDArray[np.float64]        # (P,)
+    plane_unit_normals: NDArray[np.float64]  # (P, 3)
+    # Per object k (spheres, then planes), and one extra row for "no hit" (index −1).
+    colours: NDArray[np.float64]        # (K + 1, 3)
+    mirrors: NDArray[np.float64]        # (K + 1,)
+    checkers: list[tuple[int, float, NDArray[np.float64], NDArray[np.float64]]]
+    light: NDArray[np.float64]
+    intensity: float
+    ambient: float
+    background: NDArray[np.float64]
+    offset: float
+
+
+def _pack(scene: Scene) -> _Packed:
+    check_scene(scene)
+    centres = np.array([s.centre for s in scene.spheres], dtype=float).reshape(-1, 3)
+    radii = np.array([s.r for s in scene.spheres], dtype=float)
+    planes = [as_plane(p.plane) for p in scene.planes]
+    plane_normals = np.array([p.normal for p in planes], dtype=float).reshape(-1, 3)
+    plane_D = np.array([p.D for p in planes], dtype=float)
+    plane_unit_normals = np.array([p.unit_normal for p in planes], dtype=float).reshape(-1, 3)
+    surfaces = list(scene.spheres) + list(scene.planes)
+    colours = np.array([s.colour for s in surfaces] + [scene.background], dtype=float)
+    mirrors = np.array([s.mirror for s in surfaces] + [0.0], dtype=float)
+    checkers = []
+    for index, surface in enumerate(scene.planes):
+        if surface.checker is not None:
+            first, second = _plane_basis(plane_unit_normals[index])
+            checkers.append((len(scene.spheres) + index, float(surface.checker), first, second))
+    return _Packed(centres, radii, plane_normals, plane_D, plane_unit_normals, colours, mirrors,
+                   checkers, np.asarray(scene.light.position, dtype=float),
+                   float(scene.light.intensity), float(scene.ambient),
+                   np.asarray(scene.background, dtype=float), float(scene.shadow_offset))
+
+
+def _plane_basis(unit_normal: NDArray[np.float64]):
+    """Two unit vectors in the plane, perpendicular to each other and to n̂."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(unit_normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    first = helper - (helper @ unit_normal) * unit_normal
+    first /= np.linalg.norm(first)
+    return first, np.cross(unit_normal, first)
+
+
+# --------------------------------------------------------------------------------------
+# Rays against the scene. Rays are stored as component arrays of shape (3, n), so that
+# x, y and z are each contiguous; the kernels take the (n, 3) view ``.T`` of them.
+# An origin shared by all rays has shape (3, 1) and broadcasts.
+# --------------------------------------------------------------------------------------
+
+
+def _cone_candidates(apex: NDArray[np.float64], directions: NDArray[np.float64],
+                     centre: NDArray[np.float64], r: float, sign: float = 1.0):
+    """Indices of the rays from ``apex`` (along sign·d̂) that can meet the sphere, or None for all.
+
+    Seen from the apex, the sphere fills a cone of half-angle α with sin α = r/|f|;
+    only rays inside it can hit. This is a cheap filter before the exact intersection,
+    widened by the tangent band and by rounding so that it never drops a hit.
+    """
+    towards = centre - apex
+    distance = float(np.sqrt(towards @ towards))
+    widened = r * (1.0 + TOL.tangent)
+    if distance <= widened:
+        return None
+    cos_limit = np.sqrt(1.0 - (widened / distance) ** 2) - TOL.rounding
+    cosine = towards @ directions
+    if sign < 0:
+        cosine = -cosine
+    return np.flatnonzero(cosine >= cos_limit * distance)
+
+
+def _sphere_entry(origins, directions, centre, r, t_min):
+    """The smallest t > t_min where each ray meets the sphere, NaN where none."""
+    f = (origins - centre[:, None]).T
+    _, t1, t2, _ = ray_sphere_roots(f, directions.T, r)
+    with np.errstate(invalid="ignore"):
+        t = np.where(t1 > t_min, t1, t2)
+        return np.where(t > t_min, t, np.nan)
+
+
+def nearest_hits(scene_or_packed, origins, directions, t_min: float = 0.0):
+    """The nearest object each ray meets beyond t_min: (t, index), index −1 for none.
+
+    Parameters
+    ----------
+    scene_or_packed : Scene
+    origins : (3,) or (N, 3) float
+    directions : (N, 3) float
+        Unit directions.
+    t_min : float
+        Hits at t ≤ t_min are ignored.
+
+    Returns
+    -------
+    t : (N,) float
+        The distance to the nearest hit, NaN where the ray hits nothing.
+    index : (N,) int
+        Which object was hit: 0 … S − 1 the spheres, S … S + P − 1 the planes, −1 nothing.
+    """
+    packed = scene_or_packed if isinstance(scene_or_packed, _Packed) else _pack(scene_or_packed)
+    origins = np.asarray(origins, dtype=float)
+    origin_rows = origins.reshape(3, 1) if origins.shape == (3,) else np.ascontiguousarray(origins.T)
+    direction_rows = np.ascontiguousarray(np.asarray(directions, dtype=float).T)
+    return _nearest(packed, origin_rows, direction_rows, t_min)
+
+
+def _nearest(packed: _Packed, origins, directions, t_min: float):
+    count = directions.shape[1]
+    best_t = np.full(count, np.inf)
+    best_index = np.full(count, -1, dtype=np.intp)
+    shared_origin = origins.shape[1] == 1
+    for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
+        rows = _cone_candidates(origins[:, 0], directions, centre, r) if shared_origin else None
+        if rows is None:
+            t = _sphere_entry(origins, directions, centre, r, t_min)
+            closer = t < best_t
+            best_t[closer] = t[closer]
+            best_index[closer] = k
+        elif rows.size:
+            t = _sphere_entry(origins, directions[:, rows], centre, r, t_min)
+            closer = t < best_t[rows]
+            best_t[rows[closer]] = t[closer]
+            best_index[rows[closer]] = k
+    first_plane = len(packed.radii)
+    for k, (normal, D) in enumerate(zip(packed.plane_normals, packed.plane_D)):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ray_plane_parameter(origins.T, directions.T, normal, D)
+            closer = (t > t_min) & (t < best_t)
+        best_t[closer] = t[closer]
+        best_index[closer] = first_plane + k
+    best_t[best_index < 0] = np.nan
+    return best_t, best_index
+
+
+def _blocked(packed: _Packed, origins, directions, distances):
+    """Whether something lies between each origin and the light (0 < t < distance)."""
+    blocked = np.zeros(directions.shape[1], dtype=bool)
+    for centre, r in zip(packed.centres, packed.radii):
+        # The shadow ray, walked backwards, starts at the light: the same cone filter.
+        rows = _cone_candidates(packed.light, directions, centre, r, sign=-1.0)
+        if rows is None:
+            rows = np.arange(directions.shape[1])
+        if rows.size == 0:
+            continue
+        f = (origins[:, rows] - centre[:, None]).T
+        _, t1, t2, _ = ray_sphere_roots(f, directions[:, rows].T, r)
+        with np.errstate(invalid="ignore"):
+            # The segment (0, distance) overlaps the interval [t1, t2] inside the sphere.
+            blocked[rows] |= (t2 > 0) & (t1 < distances[rows])
+    for normal, D in zip(packed.plane_normals, packed.plane_D):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ray_plane_parameter(origins.T, directions.T, normal, D)
+            blocked |= (t > 0) & (t < distances)
+    return blocked
+
+
+def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None = None):
+    """Whether the light is hidden from each point: the shadow ray test.
+
+    A shadow ray starts at P + offset·n̂ (P the hit point, n̂ the normal facing the
+    light) and goes towards the light; the point is in shadow when the ray meets an
+    object before the light. With offset = 0 the ray can meet its own surface at
+    t ≈ 10⁻¹⁶ because P is off the surface by rounding: shadow acne.
+
+    Parameters
+    ----------
+    scene : Scene
+    points : (N, 3) float
+    normals : (N, 3) float or None
+        Unit normals; None starts the rays at the points themselves.
+    offset : float or None
+        None uses ``scene.shadow_offset``.
+
+    Returns
+    -------
+    blocked : (N,) bool
+    """
+    packed = _pack(scene)
+    origins = np.ascontiguousarray(np.asarray(points, dtype=float).T)
+    if normals is not None:
+        step = packed.offset if offset is None else float(offset)
+        origins = origins + step * np.asarray(normals, dtype=float).T
+    to_light = packed.light[:, None] - origins
+    distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
+    return _blocked(packed, origins, to_light / distances, distances)
+
+
+# --------------------------------------------------------------------------------------
+# Hits, normals and shading for one tile of rays
+# --------------------------------------------------------------------------------------
+
+
+def _surface(packed: _Packed, origins, directions, t, index):
+    """Hit points P = E + t·v̂ and unit normals n̂ there (û_r on a sphere), facing the ray."""
+    points = origins + t * directions
+    normals = np.zeros_like(points)
+    n_spheres = len(packed.radii)
+    for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
+        rows = np.flatnonzero(index == k)
+        # û_r = (P − (h, k, l)) / r, the outward normal of the parametric form.
+        normals[:, rows] = (points[:, rows] - centre[:, None]) / r
+    for k, unit_normal in enumerate(packed.plane_unit_normals):
+        rows = np.flatnonzero(index == n_spheres + k)
+        normals[:, rows] = unit_normal[:, None]
+    # The side of the surface the ray sees: a plane from below, a sphere from inside.
+    facing = np.einsum("ij,ij->j", normals, directions)
+    normals *= np.where(facing > 0, -1.0, 1.0)
+    return points, normals
+
+
+def _albedo(packed: _Packed, points, index):
+    """The colour of the surface at each hit, with the checkerboards drawn in."""
+    colours = packed.colours[index].T.copy()
+    for k, side, first, second in packed.checkers:
+        rows = np.flatnonzero(index == k)
+        across = np.floor(first @ points[:, rows] / side)
+        along = np.floor(second @ points[:, rows] / side)
+        dark = (across + along) % 2 == 1
+        colours[:, rows[dark]] *= 0.5
+    return colours
+
+
+def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float):
+    """Lambert: colour·(ambient + (1 − ambient)·intensity·max(0, n̂·l̂)), 0 in shadow."""
+    to_light = packed.light[:, None] - points
+    distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
+    to_light /= distances
+    cosine = np.einsum("ij,ij->j", normals, to_light)
+    hit = index >= 0
+    lit = np.flatnonzero(hit & (cosine > 0))
+    brightness = np.zeros(points.shape[1])
+    brightness[lit] = cosine[lit]
+    if shadows and lit.size:
+        origins = points[:, lit] + offset * normals[:, lit]
+        shadow_to_light = packed.light[:, None] - origins
+        shadow_distances = np.sqrt(np.einsum("ij,ij->j", shadow_to_light, shadow_to_light))
+        blocked = _blocked(packed, origins, shadow_to_light / shadow_distances, shadow_distances)
+        brightness[lit[blocked]] = 0.0
+    light = packed.ambient + (1.0 - packed.ambient) * packed.intensity * brightness
+    colours = _albedo(packed, points, index)
+    shaded = colours * light
+    shaded[:, ~hit] = packed.background[:, None]
+    return shaded
+
+
+def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool, offset: float):
+    """The colour seen along each ray, shape (3, n)."""
+    t, index = _nearest(packed, origins, directions, 0.0)
+    points, normals = _surface(packed, origins, directions, np.where(index >= 0, t, 0.0), index)
+    colour = _shade(packed, points, normals, index, shadows, offset)
+    if bounce:
+        mirror = packed.mirrors[index]
+        rows = np.flatnonzero(mirror > 0)
+        if rows.size:
+            # The mirror direction r̂ = v̂ − 2(v̂·n̂)n̂, started off the surface like a shadow ray.
+            d = directions[:, rows]
+            n = normals[:, rows]
+            reflected = d - 2.0 * np.einsum("ij,ij->j", d, n) * n
+            start = points[:, rows] + offset * n
+            seen = _render_rays(packed, start, reflected, shadows, False, offset)
+            colour[:, rows] = (1.0 - mirror[rows]) * colour[:, rows] + mirror[rows] * seen
+    return colour
+
+
+# --------------------------------------------------------------------------------------
+# The public entry points: whole images, tile by tile
+# --------------------------------------------------------------------------------------
+
+
+#: Rays per tile. 2¹⁶ rays keep each (n,) temporary at 512 KB, in the cache, and the
+#: whole working set of a tile near 30 MB whatever the image size.
+TILE_RAYS = 1 << 16
+
+
+def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int):
+    """Yield (row slice, (3, n) unit directions of the primary rays through those rows)."""
+    across, down = _pixel_offsets(frame, width, height)
+    rows_per_tile = max(1, tile_rays // width)
+    towards_centre = frame.centre - frame.E
+    for top in range(0, height, rows_per_tile):
+        rows = slice(top, min(height, top + rows_per_tile))
+        directions = np.empty((3, (rows.stop - rows.start) * width))
+        for axis in range(3):
+            component = (towards_centre[axis] + frame.right[axis] * across[None, :]
+                         + frame.up[axis] * down[rows, None])
+            directions[axis] = component.ravel()
+        directions /= np.sqrt(np.einsum("ij,ij->j", directions, directions))
+        yield rows, directions
+
+
+def _for_each_tile(work, frame, width, height, tile_rays, workers):
+    tiles = _tiles(frame, width, height, tile_rays)
+    if workers <= 1:
+        for rows, directions in tiles:
+            work(rows, directions)
+        return
+    # NumPy releases the GIL inside its loops, so tiles can run side by side on threads.
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for future in [pool.submit(work, rows, directions) for rows, directions in tiles]:
+            future.result()
+
+
+class Hits(NamedTuple):
+    """What each primary ray sees first.
+
+    Attributes
+    ----------
+    t : (H, W) float
+        The distance from E to the hit along v̂ (the depth), NaN where nothing is hit.
+    index : (H, W) int
+        The object hit: 0 … S − 1 the spheres, S … S + P − 1 the planes, −1 none.
+    points : (H, W, 3) float
+        The hit points E + t·v̂, NaN where nothing is hit.
+    normals : (H, W, 3) float
+        The unit normals at the hits (û_r on a sphere), turned towards the camera;
+        0 where nothing is hit.
+    """
+
+    t: NDArray[np.float64]
+    index: NDArray[np.intp]
+    points: NDArray[np.float64]
+    normals: NDArray[np.float64]
+
+
+def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) -> Hits:
+    """Shoot one primary ray per pixel and return what each sees first (depth, normals).
+
+    Examples
+    --------
+    The pixel straight ahead of the camera sees the red sphere 6 − 1 = 5 away:
+
+    >>> hits = trace(lecture_scene(), 63, 35)
+    >>> round(float(hits.t[17, 31]), 3) > 4.9, int(hits.index[17, 31])
+    (True, 0)
+    """
+    packed = _pack(scene)
+    width, height = _check_image_size(width, height)
+    frame = screen_frame(scene.camera, width, height)
+    t_image = np.empty((height, width))
+    index_image = np.empty((height, width), dtype=np.intp)
+    points_image = np.empty((height, width, 3))
+    normals_image = np.empty((height, width, 3))
+    origin = frame.E.reshape(3, 1)
+
+    def work(rows, directions):
+        t, index = _nearest(packed, origin, directions, 0.0)
+        points, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
+        points[:, index < 0] = np.nan
+        t_image[rows] = t.reshape(-1, width)
+        index_image[rows] = index.reshape(-1, width)
+        points_image[rows] = points.T.reshape(-1, width, 3)
+        normals_image[rows] = normals.T.reshape(-1, width, 3)
+
+    _for_each_tile(work, frame, width, height, tile_rays, 1)
+    return Hits(t_image, index_image, points_image, normals_image)
+
+
+def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounce: bool = True,
+           shadow_offset: float | None = None, tile_rays: int = TILE_RAYS,
+           workers: int = 1) -> NDArray[np.float64]:
+    """Ray-trace the scene: an image of shape (height, width, 3), floats in [0, 1].
+
+    Parameters
+    ----------
+    scene : Scene
+    width, height : int
+        The image size in pixels.
+    shadows : bool
+        Cast a shadow ray from every lit hit towards the light.
+    bounce : bool
+        Follow one mirror bounce from surfaces with ``mirror > 0``.
+    shadow_offset : float or None
+        Overrides ``scene.shadow_offset`` (0 shows shadow acne).
+    tile_rays : int
+        About how many rays are traced at once; bounds the memory used.
+    workers : int
+        Threads that trace tiles side by side (the image is the same for any number).
+
+    Returns
+    -------
+    image : (height, width, 3) float
+        Row 0 is the top of the picture.
+    """
+    packed = _pack(scene)
+    width, height = _check_image_size(width, height)
+    offset = packed.offset if shadow_offset is None else float(shadow_offset)
+    if not offset >= 0:
+        raise ValueError(f"shadow_offset is a distance: it must be ≥ 0, got {shadow_offset!r}")
+    frame = screen_frame(scene.camera, width, height)
+    image = np.empty((height, width, 3))
+    origin = frame.E.reshape(3, 1)
+
+    def work(rows, directions):
+        colour = _render_rays(packed, origin, directions, shadows, bounce, offset)
+        image[rows] = colour.T.reshape(-1, width, 3)
+
+    _for_each_tile(work, frame, width, height, tile_rays, workers)
+    return np.clip(image, 0.0, 1.0, out=image)
