@@ -1,0 +1,25 @@
+# conda / mamba environment for the workbook (conda-forge), e.g. for Binder or JupyterHub:
+#   conda env create -f environment.yml && conda activate infogr-primitives-projections
+#   pip install --no-deps -e .
+# The same packages and ranges as pyproject.toml (runtime and test extra);
+# tests/test_packaging.py fails when the two disagree.
+name: infogr-primitives-projections
+channels:
+  - conda-forge
+dependencies:
+  - python>=3.11
+  - pip
+  # runtime
+  - numpy>=2.1,<2.6
+  - sympy>=1.14,<1.15
+  - pyvista>=0.49,<0.50
+  - vtk>=9.4,<9.8
+  - jupyterlab>=4.4,<5
+  - matplotlib>=3.9,<3.12
+  - ipywidgets>=8.1,<9
+  # test
+  - pytest>=8.3,<10
+  - nbval>=0.11,<0.12
+  - hypothesis>=6.100,<7
+  - mpmath>=1.3,<2
+  - pytest-xdist>=3.6,<4
