@@ -1,0 +1,270 @@
+"""The SymPy derivations of the projections (course.symbolic), checked exactly.
+
+Every check is a difference that SymPy reduces to exactly zero, or an exact
+comparison with an independent construction (sympy.geometry on Rational numbers).
+The derivation's own ``proof`` fields are checked too, but never alone: each claim
+is also re-proved here from the derived pieces by a different route.
+"""
+
+from __future__ import annotations
+
+import pytest
+import sympy as sp
+from sympy.geometry import Line3D, Plane, Point3D
+
+from course import symbolic as sym
+from course.symbolic import A, B, C, D, a, b, l, u_x, u_y, u_z, x_0, y_0, z_0, x_c, y_c, z_c
+
+R = sp.Rational
+
+
+def zero(expression) -> bool:
+    """Exactly zero after cancelling: the differences here are rational functions."""
+    if isinstance(expression, sp.MatrixBase):
+        return all(zero(entry) for entry in expression)
+    return sp.cancel(sp.together(expression)) == 0
+
+
+def unit_u(p: sp.Symbol, q: sp.Symbol) -> dict:
+    """û = (2p, 2q, 1 − p² − q²)/(1 + p² + q²): every unit vector but −ẑ, rational in p, q.
+
+    Substituting it turns "for every unit û" into an identity of rational functions,
+    which SymPy decides exactly.
+    """
+    denominator = 1 + p**2 + q**2
+    return {u_x: 2 * p / denominator, u_y: 2 * q / denominator,
+            u_z: (1 - p**2 - q**2) / denominator}
+
+
+def geometry_plane(plane: tuple) -> Plane:
+    """sympy.geometry's Plane for A·x + B·y + C·z + D = 0, through −D·n/(n·n)."""
+    A_, B_, C_, D_ = (sp.nsimplify(c) for c in plane)
+    normal = sp.Matrix([A_, B_, C_])
+    on_plane = -D_ * normal / normal.dot(normal)
+    return Plane(Point3D(*on_plane), normal_vector=(A_, B_, C_))
+
+
+# One concrete scene, in exact numbers, used by several checks.
+PLANE = (R(1), R(2), R(-2), R(3))
+POINT = (R(4), R(-1), R(5))
+SCREEN = (R(1), R(1), R(2), R(-9))
+CAMERA = (R(0), R(-1), R(0))
+U = (R(2, 7), R(3, 7), R(6, 7))  # |û| = 1
+
+
+def numbers(*pairs) -> dict:
+    values = {}
+    for symbols, numbers_ in pairs:
+        values.update(dict(zip(symbols, numbers_)))
+    return values
+
+
+POINT_AND_PLANE = numbers(((x_0, y_0, z_0), POINT), ((A, B, C, D), PLANE))
+PERSPECTIVE_SCENE = numbers(((x_0, y_0, z_0), POINT), ((A, B, C, D), SCREEN),
+                            ((x_c, y_c, z_c), CAMERA), ((u_x, u_y, u_z), U))
+
+
+@pytest.fixture(scope="module")
+def point():
+    return sym.point_onto_plane()
+
+
+@pytest.fixture(scope="module")
+def segment():
+    return sym.segment_onto_plane()
+
+
+@pytest.fixture(scope="module")
+def perspective():
+    # About 3 s: derived once for the module.
+    return sym.perspective_projection()
+
+
+# --------------------------------------------------------------------------------------
+# A point onto a plane
+# --------------------------------------------------------------------------------------
+
+
+def test_v_hat_is_a_unit_normal(point):
+    assert sp.simplify(point.v_hat.dot(point.v_hat)) == 1
+    assert zero(point.v_hat.cross(sym.n))
+
+
+def test_a_solves_the_equation_of_the_slide(point):
+    assert point.equation == sp.Eq(
+        A * (x_0 + a * sym.v_x) + B * (y_0 + a * sym.v_y) + C * (z_0 + a * sym.v_z) + D, 0)
+    assert zero(point.equation.lhs.subs(a, point.a_general))
+
+
+def test_a_for_the_unit_normal(point):
+    along_normal = dict(zip((sym.v_x, sym.v_y, sym.v_z), point.v_hat))
+    assert sp.simplify(point.equation.lhs.subs(along_normal).subs(a, point.a)) == 0
+
+
+def test_projected_point_lies_on_plane(point):
+    assert zero(sym.plane_equation(point.P1))
+
+
+def test_projection_moves_along_the_normal(point):
+    assert zero((point.P1 - sym.P).cross(sym.n))
+
+
+def test_sign_rule_flips_a_and_keeps_P1(point):
+    assert zero(point.a_flipped + point.a)
+    flipped_P1 = sym.P + point.a_flipped * (-point.v_hat)
+    assert zero(sp.simplify(flipped_P1 - point.P1))
+
+
+@pytest.mark.parametrize("side, P_numbers", [("above", (R(4), R(-1), R(5))),
+                                             ("below", (R(-4), R(1), R(-5)))])
+def test_sign_rule_gives_the_distance_on_each_side(point, side, P_numbers):
+    values = numbers(((x_0, y_0, z_0), P_numbers), ((A, B, C, D), PLANE))
+    a_plus = point.a.subs(values)
+    a_used = a_plus if a_plus >= 0 else point.a_flipped.subs(values)
+    exact = geometry_plane(PLANE).distance(Point3D(*P_numbers))
+    assert a_used == exact
+    assert point.distance.subs(values) == exact
+
+
+def test_P1_matches_sympy_geometry_projection(point):
+    exact = geometry_plane(PLANE).projection(Point3D(*POINT))
+    assert list(point.P1.subs(POINT_AND_PLANE)) == list(exact)
+
+
+# --------------------------------------------------------------------------------------
+# A segment onto a plane
+# --------------------------------------------------------------------------------------
+
+
+def test_Q_is_P_plus_l_u(segment):
+    assert zero(segment.Q - (sym.P + l * sym.u))
+
+
+def test_b_solves_its_equation(segment):
+    assert zero(segment.equation_b.lhs.subs(b, segment.b))
+
+
+def test_Q1_is_the_projection_of_Q(segment, point):
+    Q_values = dict(zip((x_0, y_0, z_0), segment.Q))
+    assert zero(segment.Q1 - point.P1.subs(Q_values, simultaneous=True))
+
+
+def test_segment_proof_field_is_zero(segment):
+    assert segment.proof == 0
+
+
+def test_t_is_l_sqrt_one_minus_u_dot_n_squared(segment):
+    """|Q₁ − P₁|² − (l·√(1 − (û·n̂)²))² = 0 for every unit û; both sides are ≥ 0."""
+    p, q = sp.symbols("p q", real=True)
+    t_squared = (segment.Q1 - segment.P1).dot(segment.Q1 - segment.P1)
+    u_dot_n_hat = sym.u.dot(sym.n) / sym.norm(sym.n)
+    lecture_t = l * sp.sqrt(1 - u_dot_n_hat**2)
+    difference = (t_squared - lecture_t**2).subs(unit_u(p, q))
+    assert zero(difference)
+    assert zero((segment.t_unit**2 - lecture_t**2))
+
+
+def test_t_does_not_depend_on_P(segment):
+    assert all(sp.diff(segment.t_squared, symbol) == 0 for symbol in (x_0, y_0, z_0, D))
+
+
+def test_t_equals_l_for_u_in_the_plane_and_zero_along_the_normal(segment):
+    in_plane = numbers(((A, B, C), (R(0), R(0), R(1))), ((u_x, u_y, u_z), (R(3, 5), R(4, 5), R(0))))
+    along_normal = numbers(((A, B, C), (R(0), R(0), R(1))), ((u_x, u_y, u_z), (R(0), R(0), R(-1))))
+    assert sp.simplify(segment.t_unit.subs(in_plane) - l) == 0
+    assert segment.t_unit.subs(along_normal) == 0
+
+
+# --------------------------------------------------------------------------------------
+# Perspective projection
+# --------------------------------------------------------------------------------------
+
+
+def test_perspective_a_and_b_solve_their_equations(perspective):
+    v_hat = dict(zip((sym.v_x, sym.v_y, sym.v_z), perspective.v_hat))
+    w_hat = dict(zip((sym.w_x, sym.w_y, sym.w_z), perspective.w_hat))
+    scene = PERSPECTIVE_SCENE
+    on_a = perspective.equation_a.lhs.subs(v_hat).subs(a, perspective.a).subs(scene)
+    on_b = perspective.equation_b.lhs.subs(w_hat).subs(b, perspective.b).subs(scene)
+    assert sp.simplify(on_a) == 0
+    assert sp.simplify(on_b.subs(l, R(5, 2))) == 0
+
+
+def test_w_hat_contains_l(perspective):
+    assert l in perspective.w_hat.free_symbols
+    assert l not in perspective.v_hat.free_symbols
+
+
+def test_perspective_images_lie_on_the_screen(perspective):
+    assert zero(sym.plane_equation(perspective.P1))
+    assert zero(sym.plane_equation(perspective.Q1))
+
+
+def test_perspective_images_lie_on_the_camera_rays(perspective):
+    Q = sym.P + l * sym.u
+    assert zero((perspective.P1 - sym.camera).cross(sym.P - sym.camera))
+    assert zero((perspective.Q1 - sym.camera).cross(Q - sym.camera))
+
+
+def test_perspective_P1_matches_sympy_geometry_intersection(perspective):
+    ray = Line3D(Point3D(*CAMERA), Point3D(*POINT))
+    (exact,) = geometry_plane(SCREEN).intersection(ray)
+    assert list(perspective.P1.subs(PERSPECTIVE_SCENE)) == list(exact)
+
+
+def test_perspective_Q1_matches_sympy_geometry_intersection(perspective):
+    length = R(7, 3)
+    Q = [p + length * c for p, c in zip(POINT, U)]
+    (exact,) = geometry_plane(SCREEN).intersection(Line3D(Point3D(*CAMERA), Point3D(*Q)))
+    derived = perspective.Q1.subs(PERSPECTIVE_SCENE).subs(l, length)
+    assert [sp.nsimplify(c) for c in derived] == list(exact)
+
+
+def test_perspective_proof_field_is_zero(perspective):
+    assert perspective.proof == sp.zeros(3, 1)
+
+
+def test_perspective_t_is_the_closed_form(perspective):
+    """t² as derived (from P₁ and Q₁) equals the square of the closed form, in a scene."""
+    scene_t_squared = perspective.t_squared.subs(PERSPECTIVE_SCENE)
+    scene_t = perspective.t.subs(PERSPECTIVE_SCENE)
+    for length in (R(0), R(1, 3), R(2), R(40)):
+        assert sp.simplify(scene_t_squared.subs(l, length) - scene_t.subs(l, length) ** 2) == 0
+
+
+def test_perspective_t_is_not_linear_in_l(perspective):
+    t_of_l = sp.simplify(perspective.t.subs(PERSPECTIVE_SCENE))
+    assert sp.simplify(sp.diff(t_of_l, l, 2)) != 0
+    # For the lecture's case of a scene in front of the camera, t is concave in l.
+    assert sp.diff(t_of_l, l, 2).subs(l, 1) < 0
+
+
+def test_perspective_t_is_linear_when_u_is_parallel_to_the_screen(perspective):
+    parallel = dict(PERSPECTIVE_SCENE)
+    parallel.update({u_x: 1 / sp.sqrt(2), u_y: -1 / sp.sqrt(2), u_z: R(0)})
+    assert SCREEN[0] * parallel[u_x] + SCREEN[1] * parallel[u_y] + SCREEN[2] * parallel[u_z] == 0
+    t_of_l = perspective.t.subs(parallel)
+    assert sp.simplify(sp.diff(t_of_l, l, 2)) == 0
+
+
+def test_vanishing_point_is_the_limit_of_Q1(perspective):
+    V = perspective.vanishing_point.subs(PERSPECTIVE_SCENE)
+    Q1 = perspective.Q1.subs(PERSPECTIVE_SCENE)
+    assert [sp.limit(c, l, sp.oo) for c in Q1] == list(V)
+    assert sym.plane_equation(V).subs(PERSPECTIVE_SCENE) == 0
+
+
+def test_t_tends_to_the_distance_from_P1_to_the_vanishing_point(perspective):
+    P1 = perspective.P1.subs(PERSPECTIVE_SCENE)
+    V = perspective.vanishing_point.subs(PERSPECTIVE_SCENE)
+    limit = sp.limit(perspective.t.subs(PERSPECTIVE_SCENE), l, sp.oo)
+    assert sp.simplify(limit - sym.norm(V - P1)) == 0
+    assert sp.simplify(perspective.t_limit.subs(PERSPECTIVE_SCENE) - limit) == 0
+
+
+def test_second_derivative_field_agrees_with_differentiating_t(perspective):
+    t_of_l = perspective.t.subs(PERSPECTIVE_SCENE)
+    for length in (R(1, 2), R(3)):
+        expected = sp.diff(t_of_l, l, 2).subs(l, length)
+        derived = perspective.second_derivative.subs(PERSPECTIVE_SCENE).subs(l, length)
+        assert sp.simplify(derived - expected) == 0
