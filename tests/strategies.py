@@ -30,10 +30,13 @@ __all__ = [
     "cameras_and_screens",
     "points_in_front",
     "segments_in_front",
+    "PYTHAGOREAN_QUADRUPLES",
+    "rational_unit_directions",
+    "integer_perspective_scenes",
 ]
 
-#: |x|, |y|, |z| and |D| stay below this: 10³ keeps rounding (≈ 1e3·ε) far below the
-#: test tolerances while still spanning six orders of magnitude with MIN_SCENE_SIZE.
+#: |x|, |y|, |z| and |D| stay below this: large enough for scenes far from the origin,
+#: small enough that rounding (≈ 10³·ε absolute) stays far below the test tolerances.
 COORDINATE_BOUND = 1e3
 #: |(A, B, C)| is at least this, and each coefficient at most 10 in size: a plane whose
 #: normal is nearly zero is rejected by the code (an error test), not projected.
@@ -147,3 +150,38 @@ def segments_in_front(draw, bound: float = 100.0):
     depth_Q = (P + l * u - camera) @ unit_normal
     assume(depth_Q >= MIN_DEPTH)
     return P, u, l, camera, screen
+
+
+#: Integer (a, b, c) with a² + b² + c² = d²: (a, b, c)/d is a unit vector with rational
+#: components, so û and Q = P + l·û are exact in sympy.Rational.
+PYTHAGOREAN_QUADRUPLES = [(1, 2, 2, 3), (0, 3, 4, 5), (2, 3, 6, 7), (1, 4, 8, 9), (4, 4, 7, 9),
+                          (2, 6, 9, 11), (6, 6, 7, 11), (3, 4, 12, 13), (0, 0, 1, 1)]
+
+
+@st.composite
+def rational_unit_directions(draw) -> tuple[tuple[int, int, int], int]:
+    """(u, d): an integer direction u whose length d = |u| is an integer, so û = u/d is rational.
+
+    The components of one Pythagorean quadruple, permuted and with random signs.
+    """
+    *components, length = draw(st.sampled_from(PYTHAGOREAN_QUADRUPLES))
+    components = draw(st.permutations(components))
+    signs = draw(st.tuples(*[st.sampled_from((-1, 1))] * 3))
+    return tuple(s * c for s, c in zip(signs, components)), length
+
+
+@st.composite
+def integer_perspective_scenes(draw, bound: int = 20):
+    """(P, camera, screen): integers, the camera off its screen and P in front of it.
+
+    "In front" means a > 0 for the ray from the camera through P: P is on the screen's
+    side of the camera's plane (the plane through the camera parallel to the screen).
+    """
+    camera = draw(integer_points(bound))
+    screen = draw(integer_planes(bound))
+    P = draw(integer_points(bound))
+    normal = screen[:3]
+    h = -(sum(n * c for n, c in zip(normal, camera)) + screen[3])
+    depth = sum(n * (p - c) for n, p, c in zip(normal, P, camera))
+    assume(h != 0 and depth * h > 0)
+    return P, camera, screen
