@@ -703,11 +703,12 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) 
 
     Examples
     --------
-    The pixel straight ahead of the camera sees the red sphere 6 − 1 = 5 away:
+    The middle pixel looks straight ahead from E = (0, 1.6, 6) along −z and passes the
+    centre (0, 1, 0) of sphere 0 at 0.6, so it meets it at t = 6 − √(1 − 0.6²) = 5.2:
 
     >>> hits = trace(lecture_scene(), 63, 35)
-    >>> round(float(hits.t[17, 31]), 3) > 4.9, int(hits.index[17, 31])
-    (True, 0)
+    >>> round(float(hits.t[17, 31]), 12), int(hits.index[17, 31])
+    (5.2, 0)
     """
     packed = _pack(scene)
     width, height = _check_image_size(width, height)
