@@ -159,10 +159,10 @@ def _as_points(X: ArrayLike, name: str, what: str = "a point") -> tuple[NDArray[
 def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
     """Return unit directions û = u/|u| as an (N, 3) array; reject a zero direction."""
     array, single = _as_points(u, name, what="a direction")
-    lengths = np.linalg.norm(array, axis=1)
+    lengths = np.sqrt(_row_dot(array, array))
     # Only an exactly zero (or underflowing) direction is refused: a direction has no
     # scene to be small against, and (1e-20, 0, 0) normalises fine.
-    degenerate = ~(lengths > 0) | ~np.isfinite(1.0 / np.where(lengths > 0, lengths, 1.0))
+    degenerate = ~(lengths >= np.finfo(np.float64).tiny)
     if np.any(degenerate):
         row = int(np.flatnonzero(degenerate)[0])
         where = "" if single else f" (row {row})"
@@ -170,6 +170,9 @@ def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
             f"{name} is the zero vector{where}; a direction needs a non-zero length so that "
             f"{name}/|{name}| is a unit vector"
         )
+    # Most callers pass unit directions already: skip the division then.
+    if np.all(np.abs(lengths - 1.0) <= 4 * np.finfo(np.float64).eps):
+        return array, single
     return array / lengths[:, None], single
 
 
@@ -258,6 +261,11 @@ def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.flo
     return -(origins @ normal + D) / (directions @ normal)
 
 
+def _row_dot(X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise dot products of two (N, 3) arrays (einsum: no (N, 3) temporary)."""
+    return np.einsum("ij,ij->i", X, Y)
+
+
 def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
                      r: float | NDArray[np.float64]):
     """Both roots of |f + t·d̂|² = r² in the Ray Tracing Gems ch. 7 form, unchecked.
@@ -271,8 +279,8 @@ def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
 
     Parameters
     ----------
-    f : (N, 3) float
-        E − centre.
+    f : (3,) or (N, 3) float
+        E − centre: one eye for every ray, or one per ray.
     d : (N, 3) float
         Unit ray directions d̂ (= v̂).
     r : float or (N,) float
@@ -284,29 +292,32 @@ def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
         Δ = b′² − c = (b² − 4ac)/4 for a unit d̂.
     t1, t2 : (N,) float
         t1 ≤ t2 where Δ ≥ 0; NaN where Δ < 0.
-    miss_distance : (N,) float
-        |f − (f·d̂)d̂|, how far the ray passes from the centre.
+    miss_squared : (N,) float
+        |f − (f·d̂)d̂|², the squared distance at which the ray passes the centre.
     """
-    # Component by component: (N, 3) temporaries cost more than the arithmetic.
-    fx, fy, fz = f[:, 0], f[:, 1], f[:, 2]
-    dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
-    half_b = fx * dx + fy * dy + fz * dz
-    gx = fx - half_b * dx
-    gy = fy - half_b * dy
-    gz = fz - half_b * dz
-    miss_distance = np.sqrt(gx * gx + gy * gy + gz * gz)
-    delta = (r - miss_distance) * (r + miss_distance)
-    f_length = np.sqrt(fx * fx + fy * fy + fz * fz)
+    if f.ndim == 1:
+        half_b = d @ f
+        f_length = np.sqrt(f @ f)
+    else:
+        half_b = _row_dot(f, d)
+        f_length = np.sqrt(_row_dot(f, f))
+    closest_offset = np.multiply(half_b[:, None], d)
+    np.subtract(f, closest_offset, out=closest_offset)
+    miss_squared = _row_dot(closest_offset, closest_offset)
+    delta = r * r - miss_squared
+    # (|f| − r)(|f| + r) rather than |f|² − r²: exact when the eye is on the sphere.
     c = (f_length - r) * (f_length + r)
     with np.errstate(invalid="ignore", divide="ignore"):
-        root = np.sqrt(delta)
-        q = -(half_b + np.copysign(root, half_b))
+        q = np.sqrt(delta)
+        np.copysign(q, half_b, out=q)
+        q += half_b
+        np.negative(q, out=q)
         near = c / q
-        # q = 0 only when b′ = 0 and Δ = 0: the ray grazes at t = 0.
-        near = np.where(q == 0, 0.0, near)
+    # q = 0 only when b′ = 0 and Δ = 0: the ray grazes at t = 0.
+    near[q == 0] = 0.0
     t1 = np.minimum(near, q)
     t2 = np.maximum(near, q)
-    return delta, t1, t2, miss_distance
+    return delta, t1, t2, miss_squared
 
 
 # --------------------------------------------------------------------------------------
@@ -852,27 +863,51 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     eyes = _as_points(E, "E", what="the eye")
     directions = _as_directions(v, "v")
     count, single = _common_count(E=eyes, v=directions)
-    E_rows = np.broadcast_to(eyes[0], (count, 3)) if eyes[1] else eyes[0]
+    one_eye = eyes[1]
     d_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
 
-    f = E_rows - centre_point
-    delta, t1, t2, miss_distance = ray_sphere_roots(f, d_rows, radius)
-    f_length = np.linalg.norm(f, axis=1)
-    band = TOL.tangent * radius + TOL.rounding * f_length
-    gap = miss_distance - radius
-    tangent = np.abs(gap) <= band
-    two = (gap < -band)
-    # Grazing rays: both roots collapse onto the closest approach t = −f·d̂.
-    closest = -np.einsum("ij,ij->i", f, d_rows)
-    t1 = np.where(tangent, closest, np.where(two, t1, np.nan))
-    t2 = np.where(tangent, closest, np.where(two, t2, np.nan))
-    code = two.astype(np.int8) * 2 + tangent.astype(np.int8)
-    t_visible = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
-    P1 = E_rows + t1[:, None] * d_rows
-    P2 = E_rows + t2[:, None] * d_rows
-    discriminant = 4.0 * np.where(tangent, 0.0, delta)
+    t1 = np.empty(count)
+    t2 = np.empty(count)
+    t_visible = np.empty(count)
+    discriminant = np.empty(count)
+    code = np.empty(count, dtype=np.intp)
+    P1 = np.empty((count, 3))
+    P2 = np.empty((count, 3))
+    # Blocks of rays small enough for their temporaries to stay in the CPU cache.
+    for start in range(0, count, _RAYS_PER_BLOCK):
+        block = slice(start, start + _RAYS_PER_BLOCK)
+        eye = eyes[0][0] if one_eye else eyes[0][block]
+        _intersect_block(eye - centre_point, eye, d_rows[block], radius,
+                         t1[block], t2[block], t_visible[block], discriminant[block],
+                         code[block], P1[block], P2[block])
     case = _CASE_NAMES[code]
     if single:
         return RaySphereIntersection(str(case[0]), float(t1[0]), float(t2[0]), P1[0], P2[0],
                                      float(t_visible[0]), float(discriminant[0]))
     return RaySphereIntersection(case, t1, t2, P1, P2, t_visible, discriminant)
+
+
+_RAYS_PER_BLOCK = 16384
+
+
+def _intersect_block(f, eye, d, radius, t1, t2, t_visible, discriminant, code, P1, P2) -> None:
+    """intersect_ray_sphere for one block of rays, writing into the output slices."""
+    delta, near, far, _ = ray_sphere_roots(f, d, radius)
+    f_length = np.sqrt(f @ f) if f.ndim == 1 else np.sqrt(_row_dot(f, f))
+    band = TOL.tangent * radius + TOL.rounding * f_length
+    # |miss distance − r| ≤ band, written for Δ = r² − miss²: −band(2r + band) ≤ Δ ≤ band(2r − band).
+    two = delta > band * (2 * radius - band)
+    tangent = (delta >= -band * (2 * radius + band)) & ~two
+    closest = -(d @ f) if f.ndim == 1 else -_row_dot(f, d)
+    t1[:] = np.where(two, near, np.nan)
+    t2[:] = np.where(two, far, np.nan)
+    t1[tangent] = closest[tangent]
+    t2[tangent] = closest[tangent]
+    code[:] = 2 * two + tangent
+    t_visible[:] = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
+    np.multiply(t1[:, None], d, out=P1)
+    P1 += eye
+    np.multiply(t2[:, None], d, out=P2)
+    P2 += eye
+    discriminant[:] = 4.0 * delta
+    discriminant[tangent] = 0.0
