@@ -1,0 +1,712 @@
+"""Slider explorers: move P, tilt the plane, move the camera, aim the ray.
+
+Each explorer is a 3D scene with ipywidgets sliders under it and a read-out of the
+lecture's numbers (a, t, b² − 4ac, the case) beside it. Moving a slider moves the
+existing actors (the points of their meshes are overwritten) and renders again; the
+scene is never rebuilt, which is what keeps an update well under 100 ms
+(``benchmarks/interactive.py`` measures it).
+
+The view follows the figure backend (see :func:`backend`):
+
+* ``"static"`` (the default, used by the tests and nbval): the plotter renders
+  off-screen and the view is an ``ipywidgets.Image`` that receives a new PNG after
+  every move;
+* ``"trame"``, ``"server"`` or ``"client"`` (trame-pyvista): the view is the trame
+  viewer, which the student can also rotate and zoom with the mouse; a move pushes
+  the changed meshes to it.
+
+The same notebook cell works under every backend::
+
+    from course import interactive
+    interactive.explore_ray_sphere()
+
+and so does driving an explorer from code, which is how a notebook states what a
+slider position shows::
+
+    explorer = interactive.explore_ray_sphere()
+    explorer.set(aim_up=10.0)["case"]
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from course import numeric
+
+__all__ = [
+    "BACKEND_VARIABLE",
+    "LIVE_BACKENDS",
+    "SliderSpec",
+    "Explorer",
+    "backend",
+    "explore_point_onto_plane",
+    "explore_perspective",
+    "explore_ray_sphere",
+]
+
+#: The environment variable that chooses the figure backend, shared with course.figures.
+BACKEND_VARIABLE = "COURSE_FIGURES_BACKEND"
+#: Backends whose view is a live trame viewer the mouse can rotate.
+LIVE_BACKENDS = ("trame", "server", "client")
+#: Backends an explorer can show itself in.
+_KNOWN_BACKENDS = ("static", "html", *LIVE_BACKENDS)
+
+#: Fixed window size, so that stored outputs and screenshots do not depend on the screen.
+WINDOW_SIZE = (640, 480)
+#: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
+MULTI_SAMPLES = 0
+
+# The colours of the scenes: one meaning each, the same in every explorer.
+COLOURS = {
+    "plane": "#9ecae1",  # the plane / the screen
+    "P": "#d62728",  # the given point P (and Q)
+    "P1": "#1f77b4",  # projected or hit points
+    "ray": "#ff7f0e",  # rays
+    "segment": "#2ca02c",  # the segment PQ and its image
+    "camera": "#333333",  # the camera / the eye
+    "sphere": "#bcbddc",
+}
+
+
+def backend(name: str | None = None) -> str:
+    """The figure backend an explorer shows itself in.
+
+    Parameters
+    ----------
+    name : str, optional
+        ``"static"``, ``"html"``, ``"trame"``, ``"server"`` or ``"client"``. Without
+        it, the environment variable ``COURSE_FIGURES_BACKEND`` decides, and without
+        that, ``"static"``.
+
+    Returns
+    -------
+    str
+        ``"html"`` is a snapshot of a scene that cannot be updated from the kernel, so
+        explorers show themselves as ``"static"`` there.
+
+    Examples
+    --------
+    >>> backend("static")
+    'static'
+    """
+    chosen = name if name is not None else os.environ.get(BACKEND_VARIABLE, "static")
+    chosen = chosen.strip().lower()
+    if chosen not in _KNOWN_BACKENDS:
+        raise ValueError(
+            f"unknown figure backend {chosen!r}; choose one of {', '.join(_KNOWN_BACKENDS)} "
+            f"(set {BACKEND_VARIABLE} or pass backend=...)"
+        )
+    return "static" if chosen == "html" else chosen
+
+
+@dataclass(frozen=True)
+class SliderSpec:
+    """One slider: its name in the read-out, its range and where it starts."""
+
+    name: str
+    description: str
+    minimum: float
+    maximum: float
+    step: float
+    value: float
+
+
+# --------------------------------------------------------------------------------------
+# Moving meshes in place
+# --------------------------------------------------------------------------------------
+
+
+def _frame_for_normal(normal: NDArray[np.float64]) -> NDArray[np.float64]:
+    """A rotation whose third column is n̂: it turns the xy-plane into the plane ⊥ n̂."""
+    n_hat = normal / np.linalg.norm(normal)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n_hat[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    first = np.cross(helper, n_hat)
+    first /= np.linalg.norm(first)
+    second = np.cross(n_hat, first)
+    return np.column_stack([first, second, n_hat])
+
+
+class _Marker:
+    """A small sphere that marks a point; moving it overwrites the mesh's points."""
+
+    def __init__(self, plotter, colour: str, radius: float):
+        import pyvista as pv
+
+        self.template = pv.Sphere(radius=radius, theta_resolution=16, phi_resolution=16)
+        self.mesh = self.template.copy()
+        self.actor = plotter.add_mesh(self.mesh, color=colour, smooth_shading=True)
+
+    def move_to(self, point: ArrayLike | None) -> None:
+        if point is None:
+            self.actor.SetVisibility(False)
+            return
+        self.mesh.points = self.template.points + np.asarray(point, dtype=float)
+        self.actor.SetVisibility(True)
+
+
+class _Segment:
+    """A straight line between two points, as a tube-free line actor."""
+
+    def __init__(self, plotter, colour: str, width: float = 4.0, dashed: bool = False):
+        import pyvista as pv
+
+        self.mesh = pv.Line((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
+        self.actor = plotter.add_mesh(self.mesh, color=colour, line_width=width)
+        if dashed:
+            self.actor.prop.line_stipple_pattern = 0x0F0F  # ignored where unsupported
+
+    def move_to(self, start: ArrayLike | None, end: ArrayLike | None = None) -> None:
+        if start is None or end is None:
+            self.actor.SetVisibility(False)
+            return
+        self.mesh.points = np.array([start, end], dtype=float)
+        self.actor.SetVisibility(True)
+
+
+class _PlanePatch:
+    """A square piece of the plane A·x + B·y + C·z + D = 0, centred where it is told."""
+
+    def __init__(self, plotter, colour: str, size: float, opacity: float = 0.45):
+        import pyvista as pv
+
+        self.template = pv.Plane(center=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0),
+                                 i_size=size, j_size=size, i_resolution=8, j_resolution=8)
+        self.mesh = self.template.copy()
+        self.actor = plotter.add_mesh(self.mesh, color=colour, opacity=opacity,
+                                      show_edges=True, edge_color="#6baed6")
+
+    def move_to(self, plane: numeric.Plane, centre: ArrayLike) -> None:
+        rotation = _frame_for_normal(plane.normal)
+        self.mesh.points = self.template.points @ rotation.T + np.asarray(centre, dtype=float)
+
+
+class _Labels:
+    """Text labels that follow points: the label positions live in one point cloud."""
+
+    def __init__(self, plotter, names: list[str]):
+        import pyvista as pv
+
+        self.names = names
+        self.cloud = pv.PolyData(np.zeros((len(names), 3)))
+        self.cloud.point_data["labels"] = np.array(names)
+        plotter.add_point_labels(self.cloud, "labels", always_visible=True, show_points=False,
+                                 shape=None, font_size=18, text_color="black", bold=True)
+
+    def move_to(self, positions: Mapping[str, ArrayLike | None]) -> None:
+        # A label whose point does not exist is parked far outside the view.
+        parked = np.array([1e6, 1e6, 1e6])
+        rows = [np.asarray(positions.get(name), dtype=float) if positions.get(name) is not None
+                else parked for name in self.names]
+        self.cloud.points = np.array(rows)
+
+
+# --------------------------------------------------------------------------------------
+# The explorer: sliders + scene + read-out
+# --------------------------------------------------------------------------------------
+
+
+def _format_number(value) -> str:
+    if isinstance(value, str):
+        return html.escape(value)
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return "—" if np.isnan(array) else f"{float(array):.3f}"
+    if np.any(np.isnan(array)):
+        return "—"
+    return "(" + ", ".join(f"{float(x):.3f}" for x in array) + ")"
+
+
+class Explorer:
+    """A scene with sliders whose moves update the figure and the numbers in place.
+
+    Build one with :func:`explore_point_onto_plane`, :func:`explore_perspective` or
+    :func:`explore_ray_sphere`. Show it by ending a cell with it.
+
+    Attributes
+    ----------
+    title : str
+    sliders : dict of str to ipywidgets.FloatSlider
+        By name, e.g. ``explorer.sliders["x"]``.
+    numbers : dict
+        The lecture's numbers for the current slider positions (see each explorer).
+    plotter : pyvista.Plotter
+        The one plotter of the scene; its actors move, they are never replaced.
+    view : ipywidgets.Widget
+        The picture: an ``Image`` under the static backend, the trame viewer otherwise.
+    readout : ipywidgets.HTML
+        The numbers as a small table.
+    widget : ipywidgets.Box
+        Everything together; this is what a notebook shows.
+    """
+
+    def __init__(self, title: str, specs: list[SliderSpec],
+                 draw: Callable[[dict[str, float]], dict], plotter, *,
+                 backend_name: str | None = None, number_labels: Mapping[str, str]):
+        import ipywidgets as widgets
+
+        self.title = title
+        self.backend = backend(backend_name)
+        self.plotter = plotter
+        self._draw = draw
+        self._number_labels = dict(number_labels)
+        self.sliders = {
+            spec.name: widgets.FloatSlider(
+                value=spec.value, min=spec.minimum, max=spec.maximum, step=spec.step,
+                description=spec.description, continuous_update=True, readout_format=".2f",
+                style={"description_width": "7em"}, layout=widgets.Layout(width="26em"),
+            )
+            for spec in specs
+        }
+        self.readout = widgets.HTML()
+        self.numbers: dict = {}
+        self._holding = False
+        self._live_viewer = None
+        self.view = self._make_view()
+        self.update()
+        for slider in self.sliders.values():
+            slider.observe(self._on_slider, names="value")
+        heading = widgets.HTML(f"<b>{html.escape(title)}</b>")
+        controls = widgets.VBox([*self.sliders.values(), self.readout],
+                                layout=widgets.Layout(min_width="28em"))
+        self.widget = widgets.VBox([heading, widgets.HBox([self.view, controls])])
+
+    # -- the view --------------------------------------------------------------------
+
+    def _make_view(self):
+        import ipywidgets as widgets
+
+        if self.backend == "static":
+            width, height = self.plotter.window_size
+            return widgets.Image(format="png", width=width, height=height)
+        self.plotter.render()
+        shown = self.plotter.show(jupyter_backend=self.backend, return_viewer=True,
+                                  auto_close=False)
+        self._live_viewer = shown.viewer
+        return shown
+
+    def _refresh_view(self) -> None:
+        if self.backend == "static":
+            self.view.value = self.png()
+        else:
+            self._live_viewer.update()
+
+    def png(self) -> bytes:
+        """Render the scene and return it as PNG bytes (what the static view shows)."""
+        from PIL import Image
+
+        self.plotter.render()
+        pixels = self.plotter.screenshot(return_img=True)
+        buffer = io.BytesIO()
+        # Level 1: an update must stay fast; the image is shown, not stored.
+        Image.fromarray(pixels).save(buffer, format="png", compress_level=1)
+        return buffer.getvalue()
+
+    # -- updates ---------------------------------------------------------------------
+
+    def values(self) -> dict[str, float]:
+        """The slider positions by name."""
+        return {name: float(slider.value) for name, slider in self.sliders.items()}
+
+    def update(self) -> dict:
+        """Move the actors to the current slider positions, render, refresh the view.
+
+        Returns
+        -------
+        dict
+            The new :attr:`numbers`.
+        """
+        self.numbers = self._draw(self.values())
+        self.readout.value = self._readout_html()
+        self._refresh_view()
+        return self.numbers
+
+    def _on_slider(self, change) -> None:
+        if not self._holding:
+            self.update()
+
+    def set(self, **values: float) -> dict:
+        """Move several sliders at once (one update) and return the new numbers.
+
+        Raises
+        ------
+        ValueError
+            For a slider name the explorer does not have, or a value outside its range
+            (a slider would silently clip it).
+        """
+        unknown = sorted(set(values) - set(self.sliders))
+        if unknown:
+            raise ValueError(
+                f"{self.title} has no slider {', '.join(map(repr, unknown))}; "
+                f"its sliders are {', '.join(self.sliders)}"
+            )
+        for name, value in values.items():
+            slider = self.sliders[name]
+            if not slider.min <= value <= slider.max:
+                raise ValueError(
+                    f"{name} = {value:g} is outside its slider's range "
+                    f"[{slider.min:g}, {slider.max:g}]"
+                )
+        self._holding = True
+        try:
+            for name, value in values.items():
+                self.sliders[name].value = float(value)
+        finally:
+            self._holding = False
+        return self.update()
+
+    def _readout_html(self) -> str:
+        rows = []
+        for key, label in self._number_labels.items():
+            if key in self.numbers:
+                rows.append(f"<tr><td>{label}</td><td style='padding-left:1em'>"
+                            f"<code>{_format_number(self.numbers[key])}</code></td></tr>")
+        message = self.numbers.get("message")
+        note = f"<p style='max-width:26em'>{html.escape(message)}</p>" if message else ""
+        return f"<table>{''.join(rows)}</table>{note}"
+
+    def screenshot(self, path) -> None:
+        """Save the current picture as a PNG file (to look at it, or for a handout)."""
+        with open(path, "wb") as file:
+            file.write(self.png())
+
+    def close(self) -> None:
+        """Release the render window (explorers in a test or a benchmark)."""
+        for slider in self.sliders.values():
+            slider.close()
+        self.readout.close()
+        self.widget.close()
+        self.plotter.close()
+
+    # -- display in a notebook -----------------------------------------------------
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        bundle = self.widget._repr_mimebundle_(include=include, exclude=exclude)
+        # The widget's own text is a long repr of every child; a reader (and nbval)
+        # is better served by one stable line.
+        bundle["text/plain"] = f"<{self.title}: sliders {', '.join(self.sliders)}>"
+        return bundle
+
+    def __repr__(self) -> str:
+        return f"<{self.title}: sliders {', '.join(self.sliders)}>"
+
+
+def _new_plotter(view_from: ArrayLike, view_up: ArrayLike, bounds: ArrayLike):
+    """An off-screen plotter looking along −``view_from`` at the box ``bounds``.
+
+    ``bounds`` = (x_min, x_max, y_min, y_max, z_min, z_max) is everything a slider can
+    reach, so that the camera never has to move while the student plays.
+    """
+    import pyvista as pv
+
+    plotter = pv.Plotter(off_screen=True, window_size=WINDOW_SIZE, notebook=False)
+    # No multisampling (PyVista's default is 8 samples): on a software renderer that
+    # alone costs more than the rest of an update, and the lines stay readable.
+    plotter.render_window.SetMultiSamples(MULTI_SAMPLES)
+    plotter.set_background("white")
+    plotter.add_axes(line_width=3)
+    box = np.asarray(bounds, dtype=float)
+    focal = np.array([box[0] + box[1], box[2] + box[3], box[4] + box[5]]) / 2.0
+    plotter.camera_position = [tuple(focal + np.asarray(view_from, dtype=float)),
+                               tuple(focal), tuple(np.asarray(view_up, dtype=float))]
+    plotter.renderer.ResetCamera(*box)
+    plotter.camera.zoom(1.25)
+    return plotter
+
+
+def _tilted_normal(tilt_degrees: float, turn_degrees: float) -> NDArray[np.float64]:
+    """n̂ tilted by ``tilt`` from +z towards the azimuth ``turn`` (degrees)."""
+    tilt, turn = np.radians(tilt_degrees), np.radians(turn_degrees)
+    return np.array([np.sin(tilt) * np.cos(turn), np.sin(tilt) * np.sin(turn), np.cos(tilt)])
+
+
+# --------------------------------------------------------------------------------------
+# 1. A point onto a plane
+# --------------------------------------------------------------------------------------
+
+
+def explore_point_onto_plane(P: ArrayLike = (1.0, 0.5, 2.0), *, tilt: float = 20.0,
+                             turn: float = 30.0, offset: float = 0.0,
+                             backend: str | None = None) -> Explorer:
+    """Move P and tilt the plane; watch P₁ and the distance a.
+
+    The plane has the unit normal n̂ = (A, B, C), tilted ``tilt`` degrees from +z
+    towards the azimuth ``turn``, and D = −offset, so that it passes ``offset`` from
+    the origin. The explorer shoots the ray from P perpendicular to the plane
+    (:func:`course.numeric.perpendicular_ray`) and marks P₁ = P + a·v̂.
+
+    Parameters
+    ----------
+    P : (3,) float
+        Where P starts, each coordinate in [−3, 3].
+    tilt, turn : float
+        Degrees; tilt in [0, 80], turn in [−180, 180].
+    offset : float
+        In [−2, 2].
+    backend : str, optional
+        See :func:`backend`.
+
+    Returns
+    -------
+    Explorer
+        Sliders ``x``, ``y``, ``z`` (P), ``tilt``, ``turn``, ``offset``; numbers
+        ``a`` (the distance from P to the plane), ``v`` (v̂), ``P1`` and the plane's
+        ``A``, ``B``, ``C``, ``D``.
+    """
+    start, _ = numeric._as_points(P, "P")
+    specs = [
+        SliderSpec("x", "P: x₀", -3.0, 3.0, 0.05, float(start[0, 0])),
+        SliderSpec("y", "P: y₀", -3.0, 3.0, 0.05, float(start[0, 1])),
+        SliderSpec("z", "P: z₀", -3.0, 3.0, 0.05, float(start[0, 2])),
+        SliderSpec("tilt", "tilt (°)", 0.0, 80.0, 1.0, float(tilt)),
+        SliderSpec("turn", "turn (°)", -180.0, 180.0, 1.0, float(turn)),
+        SliderSpec("offset", "offset −D", -2.0, 2.0, 0.05, float(offset)),
+    ]
+    plotter = _new_plotter((1.0, -0.9, 0.6), (0.0, 0.0, 1.0), (-3, 3, -3, 3, -3, 3))
+    patch = _PlanePatch(plotter, COLOURS["plane"], size=6.0)
+    marker_P = _Marker(plotter, COLOURS["P"], 0.12)
+    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.12)
+    ray = _Segment(plotter, COLOURS["ray"], width=5.0)
+    labels = _Labels(plotter, ["P", "P1"])
+
+    def draw(values: dict[str, float]) -> dict:
+        n_hat = _tilted_normal(values["tilt"], values["turn"])
+        plane = numeric.Plane(*n_hat, -values["offset"])
+        point = np.array([values["x"], values["y"], values["z"]])
+        v, a = numeric.perpendicular_ray(point, plane)
+        P1 = numeric.project_point_onto_plane(point, plane)
+        # The patch is centred on the foot of the origin, so that it stays put while P moves.
+        patch.move_to(plane, values["offset"] * n_hat)
+        marker_P.move_to(point)
+        marker_P1.move_to(P1)
+        ray.move_to(point, P1)
+        # Labels sit beside their points (to the right on the screen), not on the segment.
+        beside = np.array([0.25, 0.25, 0.1])
+        labels.move_to({"P": point + beside, "P1": P1 + beside})
+        return {"A": plane.A, "B": plane.B, "C": plane.C, "D": plane.D,
+                "v": v, "a": a, "P1": P1}
+
+    return Explorer(
+        "A point onto a plane", specs, draw, plotter, backend_name=backend,
+        number_labels={"A": "A", "B": "B", "C": "C", "D": "D", "v": "v̂",
+                       "a": "a (distance P to plane)", "P1": "P₁ = P + a·v̂"},
+    )
+
+
+# --------------------------------------------------------------------------------------
+# 2. Perspective: a segment seen from a camera
+# --------------------------------------------------------------------------------------
+
+#: The screen of the perspective explorer: z = 0, looked at from z > 0.
+PERSPECTIVE_SCREEN = numeric.Plane(0.0, 0.0, 1.0, 0.0)
+
+
+def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.5, -1.0),
+                        l: float = 2.0, camera: ArrayLike = (0.0, 0.0, 4.0), *,
+                        backend: str | None = None) -> Explorer:
+    """Move the camera and stretch the segment PQ; watch its image P₁Q₁ on the screen.
+
+    The screen is z = 0 (A = B = 0, C = 1, D = 0); P and Q = P + l·û lie behind
+    it and the camera in front. Rays from the camera through P and Q meet the
+    screen at P₁ (parameter a) and Q₁ (parameter b); t = |P₁Q₁|
+    (:func:`course.numeric.perspective_project_segment`).
+
+    Parameters
+    ----------
+    P : (3,) float
+        The start of the segment (fixed in this explorer).
+    u : (3,) float
+        The direction û of the segment (normalised).
+    l : float
+        Where the length slider starts, in [0, 5].
+    camera : (3,) float
+        Where the camera starts: x_c, y_c in [−3, 3], z_c in [0.5, 6].
+    backend : str, optional
+        See :func:`backend`.
+
+    Returns
+    -------
+    Explorer
+        Sliders ``camera_x``, ``camera_y``, ``camera_z``, ``l``; numbers ``a``, ``b``,
+        ``P1``, ``Q1``, ``t`` and the vanishing point ``V`` of the lines along û.
+        When the camera cannot see the segment the numbers are NaN and ``message``
+        says why.
+    """
+    start, _ = numeric._as_points(P, "P")
+    direction, _ = numeric._as_directions(u, "u")
+    start, direction = start[0], direction[0]
+    cam, _ = numeric._as_points(camera, "camera")
+    specs = [
+        SliderSpec("camera_x", "camera x_c", -3.0, 3.0, 0.05, float(cam[0, 0])),
+        SliderSpec("camera_y", "camera y_c", -3.0, 3.0, 0.05, float(cam[0, 1])),
+        SliderSpec("camera_z", "camera z_c", 0.5, 6.0, 0.05, float(cam[0, 2])),
+        SliderSpec("l", "length l", 0.0, 5.0, 0.05, float(l)),
+    ]
+    far_end = start + specs[3].maximum * direction
+    reach = np.array([start, far_end, [-3.0, -3.0, 0.5], [3.0, 3.0, specs[2].maximum]])
+    bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
+    plotter = _new_plotter((1.0, -1.3, 0.35), (0.0, 0.0, 1.0), bounds)
+    screen = _PlanePatch(plotter, COLOURS["plane"], size=6.0)
+    screen.move_to(PERSPECTIVE_SCREEN, (0.0, 0.0, 0.0))
+    marker_camera = _Marker(plotter, COLOURS["camera"], 0.15)
+    marker_P = _Marker(plotter, COLOURS["P"], 0.1)
+    marker_Q = _Marker(plotter, COLOURS["P"], 0.1)
+    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.08)
+    marker_Q1 = _Marker(plotter, COLOURS["P1"], 0.08)
+    segment = _Segment(plotter, COLOURS["segment"], width=6.0)
+    image = _Segment(plotter, COLOURS["P1"], width=6.0)
+    ray_P = _Segment(plotter, COLOURS["ray"], width=2.0)
+    ray_Q = _Segment(plotter, COLOURS["ray"], width=2.0)
+    labels = _Labels(plotter, ["camera", "P", "Q", "P1", "Q1"])
+
+    def draw(values: dict[str, float]) -> dict:
+        eye = np.array([values["camera_x"], values["camera_y"], values["camera_z"]])
+        length = values["l"]
+        Q = start + length * direction
+        marker_camera.move_to(eye)
+        marker_P.move_to(start)
+        marker_Q.move_to(Q)
+        segment.move_to(start, Q)
+        lift = np.array([0.0, 0.0, 0.3])
+        try:
+            P1, Q1, t = numeric.perspective_project_segment(start, direction, length, eye,
+                                                            PERSPECTIVE_SCREEN)
+            _, a = numeric.perspective_ray(start, eye, PERSPECTIVE_SCREEN)
+            _, b = numeric.perspective_ray(Q, eye, PERSPECTIVE_SCREEN)
+        except ValueError as error:
+            for actor in (marker_P1, marker_Q1, image, ray_P, ray_Q):
+                actor.move_to(None)
+            labels.move_to({"camera": eye + lift, "P": start - lift, "Q": Q - lift})
+            nan_point = np.full(3, np.nan)
+            return {"a": np.nan, "b": np.nan, "P1": nan_point, "Q1": nan_point, "t": np.nan,
+                    "V": nan_point, "message": str(error)}
+        try:
+            V = numeric.vanishing_point(direction, eye, PERSPECTIVE_SCREEN)
+        except ValueError:
+            V = np.full(3, np.nan)
+        marker_P1.move_to(P1)
+        marker_Q1.move_to(Q1)
+        image.move_to(P1, Q1)
+        # Each ray runs from the camera through the screen on to the point it images.
+        ray_P.move_to(eye, start)
+        ray_Q.move_to(eye, Q)
+        labels.move_to({"camera": eye + lift, "P": start - lift, "Q": Q - lift,
+                        "P1": P1 + lift, "Q1": Q1 + lift})
+        return {"a": a, "b": b, "P1": P1, "Q1": Q1, "t": t, "V": V, "message": ""}
+
+    return Explorer(
+        "Perspective: a segment seen from a camera", specs, draw, plotter,
+        backend_name=backend,
+        number_labels={"a": "a (camera to P₁)", "b": "b (camera to Q₁)", "P1": "P₁",
+                       "Q1": "Q₁", "t": "t = |P₁Q₁|", "V": "vanishing point of û"},
+    )
+
+
+# --------------------------------------------------------------------------------------
+# 3. A ray aimed at a sphere
+# --------------------------------------------------------------------------------------
+
+
+def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0, 0.0, 0.0),
+                       r: float = 1.5, *, aim_right: float = 0.0, aim_up: float = 5.0,
+                       backend: str | None = None) -> Explorer:
+    """Aim the ray from the eye E at the sphere; watch b² − 4ac decide the case.
+
+    v̂ points from E at the centre (h, k, l), turned ``aim_right`` degrees about
+    the vertical and then ``aim_up`` degrees upwards. The explorer solves the
+    lecture's quadratic (:func:`course.numeric.intersect_ray_sphere`) and marks
+    P1 = E + t1·v̂ and P2 = E + t2·v̂ when they exist.
+
+    Parameters
+    ----------
+    E : (3,) float
+        The eye; its distance from the centre is a slider in [3.5, 9] (the eye
+        stays outside the sphere, where the lecture puts it).
+    centre : (3,) float
+        (h, k, l), fixed.
+    r : float
+        Where the radius slider starts, in [0.2, 3].
+    aim_right, aim_up : float
+        Degrees, each in [−40, 40].
+    backend : str, optional
+        See :func:`backend`.
+
+    Returns
+    -------
+    Explorer
+        Sliders ``aim_right``, ``aim_up``, ``distance``, ``r``; numbers
+        ``discriminant`` (b² − 4ac for the unit v̂), ``case`` (``"two"``,
+        ``"tangent"`` or ``"none"``), ``t1``, ``t2``, ``P1``, ``P2``.
+    """
+    centre_point, radius = numeric._as_sphere(centre, r)
+    eye_start, _ = numeric._as_points(E, "E", what="the eye")
+    towards_eye = eye_start[0] - centre_point
+    distance_start = float(np.linalg.norm(towards_eye))
+    if distance_start <= radius:
+        raise ValueError("the eye E must start outside the sphere: |E − (h, k, l)| > r")
+    # The eye moves along the line through the centre on which it starts.
+    back = towards_eye / distance_start
+    up_hint = np.array([0.0, 0.0, 1.0]) if abs(back[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    right = np.cross(-back, up_hint)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, -back)
+    specs = [
+        SliderSpec("aim_right", "aim right (°)", -40.0, 40.0, 0.5, float(aim_right)),
+        SliderSpec("aim_up", "aim up (°)", -40.0, 40.0, 0.5, float(aim_up)),
+        SliderSpec("distance", "|E − centre|", 3.5, 9.0, 0.1, min(max(distance_start, 3.5), 9.0)),
+        SliderSpec("r", "radius r", 0.2, 3.0, 0.05, float(radius)),
+    ]
+    import pyvista as pv
+
+    # Seen from the side, a little from above: the ray runs across the picture.
+    farthest_eye = centre_point + specs[2].maximum * back
+    reach = np.array([farthest_eye, centre_point - 4.0 * back, centre_point - 3.5 * up,
+                      centre_point + 3.5 * up])
+    bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
+    plotter = _new_plotter(right + 0.35 * up - 0.2 * back, up, bounds)
+    unit_sphere = pv.Sphere(radius=1.0, center=(0.0, 0.0, 0.0),
+                            theta_resolution=40, phi_resolution=40)
+    sphere_mesh = unit_sphere.copy()
+    plotter.add_mesh(sphere_mesh, color=COLOURS["sphere"], opacity=0.5, smooth_shading=True)
+    marker_E = _Marker(plotter, COLOURS["camera"], 0.15)
+    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.1)
+    marker_P2 = _Marker(plotter, COLOURS["P"], 0.1)
+    ray = _Segment(plotter, COLOURS["ray"], width=4.0)
+    labels = _Labels(plotter, ["E", "P1", "P2"])
+
+    drawn_radius = [None]
+
+    def draw(values: dict[str, float]) -> dict:
+        radius_now = values["r"]
+        # The sphere is the largest mesh: rewrite its points only when r moves.
+        if radius_now != drawn_radius[0]:
+            sphere_mesh.points = unit_sphere.points * radius_now + centre_point
+            drawn_radius[0] = radius_now
+        eye = centre_point + values["distance"] * back
+        across, upward = np.radians(values["aim_right"]), np.radians(values["aim_up"])
+        v = (np.cos(upward) * (np.cos(across) * -back + np.sin(across) * right)
+             + np.sin(upward) * up)
+        hit = numeric.intersect_ray_sphere(eye, v, centre_point, radius_now)
+        ray_length = values["distance"] + 2.0 * radius_now + 1.0
+        ray.move_to(eye, eye + ray_length * v)
+        marker_E.move_to(eye)
+        has_hits = hit.case != "none"
+        marker_P1.move_to(hit.P1 if has_hits else None)
+        marker_P2.move_to(hit.P2 if hit.case == "two" else None)
+        lift = 0.3 * up
+        labels.move_to({"E": eye + lift, "P1": hit.P1 + lift if has_hits else None,
+                        "P2": hit.P2 + lift if hit.case == "two" else None})
+        return {"discriminant": hit.discriminant, "case": hit.case, "t1": hit.t1,
+                "t2": hit.t2, "P1": hit.P1, "P2": hit.P2, "v": v}
+
+    return Explorer(
+        "A ray aimed at a sphere", specs, draw, plotter, backend_name=backend,
+        number_labels={"v": "v̂", "discriminant": "b² − 4ac", "case": "case",
+                       "t1": "t1", "t2": "t2", "P1": "P1 = E + t1·v̂", "P2": "P2 = E + t2·v̂"},
+    )
