@@ -33,6 +33,10 @@ __all__ = [
     "PYTHAGOREAN_QUADRUPLES",
     "rational_unit_directions",
     "integer_perspective_scenes",
+    "radii",
+    "spheres",
+    "rays_and_spheres",
+    "integer_ray_sphere_scenes",
 ]
 
 #: |x|, |y|, |z| and |D| stay below this: large enough for scenes far from the origin,
@@ -185,3 +189,47 @@ def integer_perspective_scenes(draw, bound: int = 20):
     depth = sum(n * (p - c) for n, p, c in zip(normal, P, camera))
     assume(h != 0 and depth * h > 0)
     return P, camera, screen
+
+
+# Spheres and rays: centre (h, k, l), radius r, eye E, direction v.
+
+def radii(low: float = 1e-2, high: float = 1e2) -> st.SearchStrategy[float]:
+    """A radius r in [low, high]."""
+    return st.floats(low, high, allow_nan=False, allow_infinity=False)
+
+
+def spheres(bound: float = 100.0) -> st.SearchStrategy[tuple[np.ndarray, float]]:
+    """(centre, r): a centre (h, k, l) within ±bound and a radius in [1e-2, 1e2]."""
+    return st.tuples(points(bound), radii())
+
+
+@st.composite
+def rays_and_spheres(draw, bound: float = 100.0):
+    """(E, v, centre, r): any eye within ±bound, any direction, any sphere.
+
+    Half of the rays are aimed at a point near the sphere (so that hits, grazes and near
+    misses are common); the others point anywhere.
+    """
+    centre, r = draw(spheres(bound))
+    E = draw(points(bound))
+    if draw(st.booleans()):
+        offset = draw(unit_vectors()) * r * draw(st.floats(0.0, 1.5))
+        v = centre + offset - E
+        assume(np.linalg.norm(v) >= 1e-3 * max(1.0, r))
+    else:
+        v = draw(directions())
+    return E, v, centre, r
+
+
+@st.composite
+def integer_ray_sphere_scenes(draw, bound: int = 20):
+    """(E, u, d, centre, r): integers, with v̂ = u/d rational (see rational_unit_directions).
+
+    Every input is exact in float64 and in sympy.Rational, so exact SymPy roots describe
+    exactly the ray the float code saw.
+    """
+    E = draw(integer_points(bound))
+    u, d = draw(rational_unit_directions())
+    centre = draw(integer_points(bound))
+    r = draw(st.integers(1, bound))
+    return E, u, d, centre, r
