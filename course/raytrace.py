@@ -377,9 +377,13 @@ class _Packed(NamedTuple):
     plane_normals: NDArray[np.float64]  # (P, 3), (A, B, C) as given
     plane_D: NDArray[np.float64]        # (P,)
     plane_unit_normals: NDArray[np.float64]  # (P, 3)
-    # Per object k (spheres, then planes), and one extra row for "no hit" (index −1).
-    colours: NDArray[np.float64]        # (K + 1, 3)
+    # Per object k (spheres, then planes), and one extra entry for "no hit" (index −1),
+    # so that np.take(table, index) looks them up for every ray at once.
+    colours: NDArray[np.float64]        # (3, K + 1)
     mirrors: NDArray[np.float64]        # (K + 1,)
+    normal_centres: NDArray[np.float64]  # (3, K + 1): (h, k, l) of a sphere, 0 for a plane
+    normal_scales: NDArray[np.float64]   # (K + 1,): 1/r of a sphere, 0 for a plane
+    flat_normals: NDArray[np.float64]    # (3, K + 1): 0 for a sphere, n̂ of a plane
     checkers: list[tuple[int, float, NDArray[np.float64], NDArray[np.float64]]]
     light: NDArray[np.float64]
     intensity: float
@@ -397,15 +401,22 @@ def _pack(scene: Scene) -> _Packed:
     plane_D = np.array([p.D for p in planes], dtype=float)
     plane_unit_normals = np.array([p.unit_normal for p in planes], dtype=float).reshape(-1, 3)
     surfaces = list(scene.spheres) + list(scene.planes)
-    colours = np.array([s.colour for s in surfaces] + [scene.background], dtype=float)
+    colours = np.array([s.colour for s in surfaces] + [scene.background], dtype=float).T.copy()
     mirrors = np.array([s.mirror for s in surfaces] + [0.0], dtype=float)
+    count = len(surfaces) + 1
+    normal_centres = np.zeros((3, count))
+    normal_centres[:, :len(radii)] = centres.T
+    normal_scales = np.zeros(count)
+    normal_scales[:len(radii)] = 1.0 / radii
+    flat_normals = np.zeros((3, count))
+    flat_normals[:, len(radii):len(surfaces)] = plane_unit_normals.T
     checkers = []
     for index, surface in enumerate(scene.planes):
         if surface.checker is not None:
             first, second = _plane_basis(plane_unit_normals[index])
             checkers.append((len(scene.spheres) + index, float(surface.checker), first, second))
     return _Packed(centres, radii, plane_normals, plane_D, plane_unit_normals, colours, mirrors,
-                   checkers, np.asarray(scene.light.position, dtype=float),
+                   normal_centres, normal_scales, flat_normals, checkers, np.asarray(scene.light.position, dtype=float),
                    float(scene.light.intensity), float(scene.ambient),
                    np.asarray(scene.background, dtype=float), float(scene.shadow_offset))
 
@@ -423,6 +434,11 @@ def _plane_basis(unit_normal: NDArray[np.float64]):
 # x, y and z are each contiguous; the kernels take the (n, 3) view ``.T`` of them.
 # An origin shared by all rays has shape (3, 1) and broadcasts.
 # --------------------------------------------------------------------------------------
+
+
+def _columns(rays: NDArray[np.float64], rows: NDArray[np.intp]) -> NDArray[np.float64]:
+    """The rays ``rows`` of a (3, n) array (np.take is several times faster than [:, rows])."""
+    return np.take(rays, rows, axis=1)
 
 
 def _cone_candidates(apex: NDArray[np.float64], directions: NDArray[np.float64],
@@ -493,7 +509,7 @@ def _nearest(packed: _Packed, origins, directions, t_min: float):
             best_t[closer] = t[closer]
             best_index[closer] = k
         elif rows.size:
-            t = _sphere_entry(origins, directions[:, rows], centre, r, t_min)
+            t = _sphere_entry(origins, _columns(directions, rows), centre, r, t_min)
             closer = t < best_t[rows]
             best_t[rows[closer]] = t[closer]
             best_index[rows[closer]] = k
@@ -518,8 +534,8 @@ def _blocked(packed: _Packed, origins, directions, distances):
             rows = np.arange(directions.shape[1])
         if rows.size == 0:
             continue
-        f = (origins[:, rows] - centre[:, None]).T
-        _, t1, t2, _ = ray_sphere_roots(f, directions[:, rows].T, r)
+        f = (_columns(origins, rows) - centre[:, None]).T
+        _, t1, t2, _ = ray_sphere_roots(f, _columns(directions, rows).T, r)
         with np.errstate(invalid="ignore"):
             # The segment (0, distance) overlaps the interval [t1, t2] inside the sphere.
             blocked[rows] |= (t2 > 0) & (t1 < distances[rows])
@@ -569,15 +585,14 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
 def _surface(packed: _Packed, origins, directions, t, index):
     """Hit points P = E + t·v̂ and unit normals n̂ there (û_r on a sphere), facing the ray."""
     points = origins + t * directions
-    normals = np.zeros_like(points)
-    n_spheres = len(packed.radii)
-    for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
-        rows = np.flatnonzero(index == k)
-        # û_r = (P − (h, k, l)) / r, the outward normal of the parametric form.
-        normals[:, rows] = (points[:, rows] - centre[:, None]) / r
-    for k, unit_normal in enumerate(packed.plane_unit_normals):
-        rows = np.flatnonzero(index == n_spheres + k)
-        normals[:, rows] = unit_normal[:, None]
+    # One expression for every object, looked up per ray: n̂ = (P − c)·s + m, which is
+    # û_r = (P − (h, k, l))/r on a sphere (c = (h, k, l), s = 1/r, m = 0) and the
+    # plane's n̂ on a plane (s = 0, m = n̂). Lookups beat a loop of masks per object.
+    scales = np.take(packed.normal_scales, index)
+    normals = np.empty_like(points)
+    for axis in range(3):
+        centre = np.take(packed.normal_centres[axis], index)
+        normals[axis] = (points[axis] - centre) * scales + np.take(packed.flat_normals[axis], index)
     # The side of the surface the ray sees: a plane from below, a sphere from inside.
     facing = np.einsum("ij,ij->j", normals, directions)
     normals *= np.where(facing > 0, -1.0, 1.0)
@@ -586,13 +601,14 @@ def _surface(packed: _Packed, origins, directions, t, index):
 
 def _albedo(packed: _Packed, points, index):
     """The colour of the surface at each hit, with the checkerboards drawn in."""
-    colours = packed.colours[index].T.copy()
+    colours = np.empty_like(points)
+    for axis in range(3):
+        colours[axis] = np.take(packed.colours[axis], index)
     for k, side, first, second in packed.checkers:
-        rows = np.flatnonzero(index == k)
-        across = np.floor(first @ points[:, rows] / side)
-        along = np.floor(second @ points[:, rows] / side)
-        dark = (across + along) % 2 == 1
-        colours[:, rows[dark]] *= 0.5
+        squares = np.floor(first @ points / side) + np.floor(second @ points / side)
+        # An odd number of squares from the origin: s − 2⌊s/2⌋ = 1 (float % is slow).
+        dark = (index == k) & (squares - 2.0 * np.floor(0.5 * squares) == 1.0)
+        colours *= np.where(dark, 0.5, 1.0)
     return colours
 
 
@@ -603,20 +619,17 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float
     to_light /= distances
     cosine = np.einsum("ij,ij->j", normals, to_light)
     hit = index >= 0
-    lit = np.flatnonzero(hit & (cosine > 0))
-    brightness = np.zeros(points.shape[1])
-    brightness[lit] = cosine[lit]
+    brightness = np.where(hit & (cosine > 0), cosine, 0.0)
+    lit = np.flatnonzero(brightness > 0)
     if shadows and lit.size:
-        origins = points[:, lit] + offset * normals[:, lit]
+        origins = _columns(points, lit) + offset * _columns(normals, lit)
         shadow_to_light = packed.light[:, None] - origins
         shadow_distances = np.sqrt(np.einsum("ij,ij->j", shadow_to_light, shadow_to_light))
         blocked = _blocked(packed, origins, shadow_to_light / shadow_distances, shadow_distances)
         brightness[lit[blocked]] = 0.0
     light = packed.ambient + (1.0 - packed.ambient) * packed.intensity * brightness
-    colours = _albedo(packed, points, index)
-    shaded = colours * light
-    shaded[:, ~hit] = packed.background[:, None]
-    return shaded
+    shaded = _albedo(packed, points, index) * light
+    return np.where(hit, shaded, packed.background[:, None])
 
 
 def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool, offset: float):
@@ -629,12 +642,14 @@ def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bo
         rows = np.flatnonzero(mirror > 0)
         if rows.size:
             # The mirror direction r̂ = v̂ − 2(v̂·n̂)n̂, started off the surface like a shadow ray.
-            d = directions[:, rows]
-            n = normals[:, rows]
+            d = _columns(directions, rows)
+            n = _columns(normals, rows)
             reflected = d - 2.0 * np.einsum("ij,ij->j", d, n) * n
-            start = points[:, rows] + offset * n
+            start = _columns(points, rows) + offset * n
             seen = _render_rays(packed, start, reflected, shadows, False, offset)
-            colour[:, rows] = (1.0 - mirror[rows]) * colour[:, rows] + mirror[rows] * seen
+            weight = mirror[rows]
+            for axis in range(3):
+                colour[axis, rows] = (1.0 - weight) * colour[axis, rows] + weight * seen[axis]
     return colour
 
 
@@ -722,7 +737,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) 
     def work(rows, directions):
         t, index = _nearest(packed, origin, directions, 0.0)
         points, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
-        points[:, index < 0] = np.nan
+        points = np.where(index >= 0, points, np.nan)
         t_image[rows] = t.reshape(-1, width)
         index_image[rows] = index.reshape(-1, width)
         points_image[rows] = points.T.reshape(-1, width, 3)
