@@ -1,0 +1,1169 @@
+"""Self-checking exercises: each check says ✓ with a reason, or ✗ with what is wrong and a hint.
+
+Every check takes the student's answer first and the exercise's given data after it,
+computes the expected answer with :mod:`course.numeric` or :mod:`course.symbolic`
+(one implementation of each formula), and returns a :class:`Feedback`, which a
+notebook displays as one line of text. A check never raises because of what the
+student passes: an unusable answer, or a student function that raises, becomes ✗
+feedback that says so. An unanswered placeholder ``...`` gives "not answered yet".
+
+Kinds of answer
+---------------
+* a number (``int``, ``float``, a NumPy or SymPy number);
+* a point or vector: three numbers as a list, tuple, NumPy array or SymPy Matrix;
+* a SymPy expression, compared by meaning: the difference with the expected
+  expression is evaluated at seeded random points (and, if that is inconclusive,
+  simplified), never by its printed form; a symbol the student made with the same
+  name as one of :mod:`course.symbolic` (e.g. their own ``sp.Symbol("l")``) counts
+  as that symbol;
+* ``None`` where the exercise asks "or None if there is nothing to see";
+* a function, run on hidden cases (edge cases included) listed in this module.
+
+Each check knows the traps of its exercise: plausible wrong answers (computed from
+the same given data) with a hint in the lecture's words. An answer that matches a
+trap gets that hint; any other wrong answer gets a description of what is wrong
+with it (not on the plane, not on the sphere, not linear in l, ...).
+
+Example
+-------
+>>> distance_to_plane(19 / 3, P=(4, 5, 6), plane=(2, 1, 2, -6))
+✓ a = 6.33333 is the distance from P to the plane (v̂ is the unit normal).
+>>> distance_to_plane(19, P=(4, 5, 6), plane=(2, 1, 2, -6)).passed
+False
+>>> distance_to_plane(..., P=(4, 5, 6), plane=(2, 1, 2, -6))
+… not answered yet: replace the ... with your answer and run the cell again.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from course import numeric
+from course import symbolic as sym
+
+__all__ = [
+    "Feedback",
+    # 01 a point onto a plane
+    "distance_to_plane", "sign_rule", "foot_of_perpendicular", "a_expression",
+    "project_point_function",
+    # 02 a segment onto a plane
+    "orthogonal_image_length", "orthogonal_t_of_l", "image_length_function",
+    # 03 perspective
+    "perspective_point", "perspective_t_of_l", "perspective_image_length",
+    "perspective_point_function",
+    # 04 the sphere and spherical coordinates
+    "sphere_point", "outward_normal", "spherical_basis_vector", "tangent_plane",
+    "sphere_point_function",
+    # 05 ray–sphere
+    "quadratic_coefficients", "visible_distance", "visible_distance_function",
+]
+
+#: Relative tolerance for numbers and points: tight enough that a rounded 6.33 for
+#: 19/3 is caught (and told to use more digits), loose enough for float arithmetic.
+RELATIVE = 1e-6
+#: Relative distance within which a wrong number is reported as "close".
+CLOSE = 1e-2
+
+
+# --------------------------------------------------------------------------------------
+# Feedback
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The outcome of a check: ``status`` is "correct", "wrong" or "unanswered".
+
+    Displayed (text/plain and HTML) as one line: ✓ or ✗ and the message, or
+    "… not answered yet". The text is deterministic so that stored notebook
+    outputs compare equal on every run.
+    """
+
+    status: str
+    message: str
+
+    @property
+    def passed(self) -> bool:
+        """True only for a correct answer."""
+        return self.status == "correct"
+
+    @property
+    def symbol(self) -> str:
+        return {"correct": "✓", "wrong": "✗", "unanswered": "…"}[self.status]
+
+    def __repr__(self) -> str:
+        return f"{self.symbol} {self.message}"
+
+    def _repr_html_(self) -> str:
+        colour = {"correct": "#1a7f37", "wrong": "#cf222e", "unanswered": "#6e7781"}[self.status]
+        return (f'<div style="color: {colour}; font-family: sans-serif;">'
+                f"<b>{self.symbol}</b> {html.escape(self.message)}</div>")
+
+
+def _correct(message: str) -> Feedback:
+    return Feedback("correct", message)
+
+
+def _wrong(message: str) -> Feedback:
+    return Feedback("wrong", message)
+
+
+NOT_ANSWERED = Feedback(
+    "unanswered", "not answered yet: replace the ... with your answer and run the cell again.")
+NOT_WRITTEN = Feedback(
+    "unanswered", "not answered yet: your function returns nothing (None) for every case; "
+    "replace the ... in its body with your code and run the cell again.")
+
+
+class _Unusable(Exception):
+    """The answer cannot be read as the kind of answer the exercise asks for."""
+
+
+# --------------------------------------------------------------------------------------
+# Reading answers
+# --------------------------------------------------------------------------------------
+
+
+def _describe(value: Any) -> str:
+    """A short, deterministic description of a value (no memory addresses)."""
+    if isinstance(value, str):
+        return f"the text {value!r}"
+    if callable(value):
+        return "a function"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}"
+    if isinstance(value, (list, tuple)):
+        return f"a {type(value).__name__} of {len(value)} items"
+    return f"a {type(value).__name__}"
+
+
+def _to_float(value: Any, what: str) -> float:
+    if isinstance(value, (bool, np.bool_)):
+        raise _Unusable(f"{what} should be a number, not {value}")
+    if isinstance(value, sp.Basic):
+        if value.free_symbols:
+            raise _Unusable(f"{what} should be a number, but it contains the symbols "
+                            f"{_symbol_names(value)}; substitute the given numbers")
+        try:
+            number = complex(sp.N(value))
+        except (TypeError, ValueError):
+            raise _Unusable(f"{what} should be a number, not {value}") from None
+        if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
+            raise _Unusable(f"{what} should be a real number, but it is {number:.6g}: "
+                            "a square root of a negative number?")
+        return float(number.real)
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.reshape(()).item()
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        number = float(value)
+        if not math.isfinite(number):
+            raise _Unusable(f"{what} is {number}; it should be a finite number "
+                            "(a division by zero, or a square root of a negative number?)")
+        return number
+    raise _Unusable(f"{what} should be a number, not {_describe(value)}")
+
+
+def _to_vector(value: Any, what: str, size: int = 3) -> np.ndarray:
+    if isinstance(value, sp.MatrixBase):
+        value = list(value)
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise _Unusable(f"{what} should be {size} numbers, e.g. a list [x, y, z], "
+                        f"not {_describe(value)}")
+    items = np.asarray(value, dtype=object).reshape(-1) if isinstance(value, np.ndarray) else list(value)
+    if len(items) != size:
+        raise _Unusable(f"{what} should have {size} numbers, but it has {len(items)}")
+    return np.array([_to_float(item, f"each number of {what}") for item in items])
+
+
+def _symbol_names(expression: sp.Basic) -> str:
+    return ", ".join(sorted(str(s) for s in expression.free_symbols))
+
+
+def _to_expression(value: Any, what: str, allowed: Sequence[sp.Symbol]) -> sp.Expr:
+    """A SymPy expression in the allowed symbols; same-named symbols are identified."""
+    by_name = {str(s): s for s in allowed}
+    if isinstance(value, str):
+        try:
+            value = sp.sympify(value, locals=dict(by_name))
+        except (sp.SympifyError, SyntaxError, TypeError, ValueError, AttributeError):
+            raise _Unusable(f"{what}: SymPy cannot read the text {value!r}") from None
+    if isinstance(value, (bool, np.bool_)) or value is None:
+        raise _Unusable(f"{what} should be a SymPy expression, not {value}")
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        value = sp.nsimplify(float(value)) if isinstance(value, (float, np.floating)) else sp.Integer(int(value))
+    if not isinstance(value, sp.Expr):
+        raise _Unusable(f"{what} should be a SymPy expression, not {_describe(value)}")
+    unknown = [s for s in value.free_symbols if str(s) not in by_name]
+    if unknown:
+        names = ", ".join(sorted(str(s) for s in unknown))
+        allowed_names = ", ".join(str(s) for s in allowed)
+        raise _Unusable(f"{what} contains {names}, which is not part of this exercise; "
+                        f"use only {allowed_names}")
+    return value.subs({s: by_name[str(s)] for s in value.free_symbols})
+
+
+# --------------------------------------------------------------------------------------
+# Comparing answers
+# --------------------------------------------------------------------------------------
+
+
+def _close(x: float, y: float, rtol: float = RELATIVE) -> bool:
+    return abs(x - y) <= rtol * max(1.0, abs(x), abs(y))
+
+
+def _same_number(x: float | None, y: float | None, rtol: float = RELATIVE) -> bool:
+    if x is None or y is None:
+        return x is None and y is None
+    return _close(x, y, rtol)
+
+
+def _same_point(X: np.ndarray | None, Y: np.ndarray | None, rtol: float = RELATIVE) -> bool:
+    if X is None or Y is None:
+        return X is None and Y is None
+    scale = max(1.0, float(np.max(np.abs(X))), float(np.max(np.abs(Y))))
+    return bool(np.all(np.abs(np.asarray(X) - np.asarray(Y)) <= rtol * scale))
+
+
+def _sample_points(symbols: Sequence[sp.Symbol], count: int = 6) -> list[dict]:
+    """Seeded values in [0.4, 2.3] for every symbol: away from 0 and from simple poles."""
+    rng = np.random.default_rng(20240419)
+    return [{s: sp.Float(float(rng.uniform(0.4, 2.3)), 30) for s in symbols} for _ in range(count)]
+
+
+def _same_expression(answer: sp.Expr, expected: sp.Expr, symbols: Sequence[sp.Symbol]) -> bool:
+    """Equal by meaning: the difference vanishes at random points (or simplifies to 0)."""
+    difference = answer - expected
+    inconclusive = False
+    for point in _sample_points(symbols):
+        try:
+            value = complex(difference.subs(point).evalf(30))
+            scale = max(1.0, abs(complex(expected.subs(point).evalf(30))))
+        except (TypeError, ValueError, ZeroDivisionError):
+            inconclusive = True
+            continue
+        if not (math.isfinite(value.real) and math.isfinite(value.imag)):
+            inconclusive = True
+            continue
+        if abs(value) > 1e-12 * scale:
+            return False
+    if inconclusive:
+        return sp.simplify(difference) == 0
+    return True
+
+
+def _same_vector_expression(answer: list[sp.Expr], expected: Sequence[sp.Expr],
+                            symbols: Sequence[sp.Symbol]) -> bool:
+    return all(_same_expression(a, e, symbols) for a, e in zip(answer, expected))
+
+
+# --------------------------------------------------------------------------------------
+# The judging skeleton shared by every check
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Trap:
+    """A plausible wrong answer and the hint for a student who gives it."""
+
+    wrong: Any
+    hint: str
+
+
+def _judge(answer: Any, read: Callable[[Any], Any], expected: Any, same: Callable[[Any, Any], bool],
+           success: str, traps: Sequence[_Trap] = (), diagnose: Callable[[Any], str | None] | None = None,
+           otherwise: str = "that is not the expected answer.") -> Feedback:
+    """Read the answer, compare it with the expected one, then with each trap.
+
+    Every exception raised while reading or comparing the answer becomes ✗ feedback:
+    the student sees what is wrong with their answer, never the checker's traceback.
+    """
+    if answer is Ellipsis:
+        return NOT_ANSWERED
+    try:
+        value = read(answer)
+    except _Unusable as problem:
+        return _wrong(f"{problem}.")
+    except Exception as problem:  # the student's object misbehaved while being read
+        return _wrong(f"your answer could not be read: {type(problem).__name__}: {problem}")
+    try:
+        if same(value, expected):
+            return _correct(success)
+        for trap in traps:
+            if same(value, trap.wrong):
+                return _wrong(trap.hint)
+        if diagnose is not None:
+            described = diagnose(value)
+            if described:
+                return _wrong(described)
+    except Exception as problem:
+        return _wrong(f"your answer could not be compared: {type(problem).__name__}: {problem}")
+    return _wrong(otherwise)
+
+
+def _optional(read: Callable[[Any], Any]) -> Callable[[Any], Any]:
+    """Let None through: for "… or None if the camera/eye sees nothing"."""
+    def read_or_none(value: Any) -> Any:
+        return None if value is None else read(value)
+    return read_or_none
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def _fmt_point(X: np.ndarray) -> str:
+    # Rounding residue such as 5e-17 for an exact 0 would only distract.
+    scale = max(1.0, float(np.max(np.abs(X))))
+    shown = [0.0 if abs(c) < 1e-12 * scale else float(c) + 0.0 for c in X]
+    return "(" + ", ".join(_fmt(c) for c in shown) + ")"
+
+
+def _closeness(expected: float | None, nothing: str = "") -> Callable[[Any], str | None]:
+    """Report a number near the expected one (rounded digits), or a mix-up of None and a number.
+
+    ``nothing`` says why the answer is None, for exercises where it is.
+    """
+    def diagnose(value: Any) -> str | None:
+        if expected is None:
+            return f"{nothing} The answer is None." if value is not None else None
+        if value is None:
+            return "there is something to see here; None is only for when there is nothing."
+        if _close(value, expected, CLOSE):
+            return (f"{_fmt(value)} is close but not within {RELATIVE:g} (relative): use the "
+                    "exact value or more digits, not a rounded number.")
+        return None
+    return diagnose
+
+
+# --------------------------------------------------------------------------------------
+# Checking a student's function on hidden cases
+# --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Case:
+    """One hidden case: the arguments, a description for the feedback, and its traps."""
+
+    arguments: tuple
+    description: str
+    rtol: float = RELATIVE
+
+
+def _capitalised(hint: str) -> str:
+    """Start a hint with a capital when it follows a sentence (û and θ stay as they are)."""
+    return hint[0].upper() + hint[1:] if hint[:1].isascii() else hint
+
+
+def _copy_argument(argument: Any) -> Any:
+    return argument.copy() if isinstance(argument, np.ndarray) else argument
+
+
+def _check_function(function: Any, cases: Sequence[_Case], expected_of: Callable[..., Any],
+                    read: Callable[[Any], Any], same: Callable[[Any, Any, float], bool],
+                    traps_of: Callable[..., Sequence[_Trap]], what: str, name: str,
+                    none_means: str = "") -> Feedback:
+    """Run the student's function on every hidden case; report the first failure.
+
+    ``none_means`` tells a student whose function raised where None was expected
+    what None stands for (e.g. "return None when the camera cannot see P").
+    """
+    if function is Ellipsis:
+        return NOT_ANSWERED
+    if not callable(function):
+        return _wrong(f"pass your function itself (e.g. {name}, without brackets), "
+                      f"not {_describe(function)}.")
+    results = []
+    for case in cases:
+        arguments = tuple(_copy_argument(argument) for argument in case.arguments)
+        try:
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")
+                returned = function(*arguments)
+        except Exception as problem:
+            results.append((case, "raised", problem))
+            continue
+        results.append((case, "returned", returned))
+    if all(kind == "returned" and returned is None for _, kind, returned in results):
+        expected_none = all(expected_of(*case.arguments) is None for case in cases)
+        if not expected_none:
+            return NOT_WRITTEN
+    for case, kind, returned in results:
+        expected = expected_of(*case.arguments)
+        if kind == "raised":
+            hint = f" {none_means}." if expected is None and none_means else ""
+            return _wrong(f"for {case.description}, your function raised "
+                          f"{type(returned).__name__}: {returned}.{hint}")
+        try:
+            value = _optional(read)(returned)
+        except _Unusable as problem:
+            return _wrong(f"for {case.description}, {problem}.")
+        except Exception as problem:
+            return _wrong(f"for {case.description}, what your function returned could not be "
+                          f"read: {type(problem).__name__}: {problem}.")
+        try:
+            if same(value, expected, case.rtol):
+                continue
+            shown = "None" if value is None else (
+                _fmt(value) if np.ndim(value) == 0 else _fmt_point(value))
+            for trap in traps_of(*case.arguments):
+                if same(value, trap.wrong, case.rtol):
+                    return _wrong(f"for {case.description}, your function returned {shown}. "
+                                  f"{_capitalised(trap.hint)}")
+            wanted = "None" if expected is None else what
+            return _wrong(f"for {case.description}, your function returned {shown}, "
+                          f"which is not {wanted}.")
+        except Exception as problem:
+            return _wrong(f"for {case.description}, what your function returned could not be "
+                          f"compared: {type(problem).__name__}: {problem}.")
+    return _correct(f"your function passes all {len(cases)} hidden cases, edge cases included.")
+
+
+# ======================================================================================
+# 01 A point onto a plane
+# ======================================================================================
+
+
+def _plane_numbers(plane: Any) -> tuple[np.ndarray, float]:
+    checked = numeric.as_plane(plane)
+    return checked.normal, checked.D
+
+
+def distance_to_plane(a: Any, P: Any, plane: Any) -> Feedback:
+    """Exercise: a, the distance from P to the plane (the lecture's a with its sign rule).
+
+    Traps: an unnormalised normal (then a is not a distance) and a negative a (the
+    sign rule flips v̂ so that a ≥ 0).
+    """
+    _, expected = numeric.perpendicular_ray(P, plane)
+    n, D = _plane_numbers(plane)
+    value = float(n @ np.asarray(P, dtype=float) + D)
+    length = float(np.linalg.norm(n))
+    traps = [
+        _Trap(-expected, "your a has the wrong sign: P is on the other side of the plane; "
+                         "the lecture flips v̂ (if a < 0 then use −v̂), and then a ≥ 0 is the distance."),
+        _Trap(abs(value), f"you did not divide by √(A² + B² + C²) = {_fmt(length)}: with an "
+                          "unnormalised normal a is not a distance; v̂ = (A, B, C)/√(A² + B² + C²)."),
+        _Trap(-abs(value), f"two slips: divide by √(A² + B² + C²) = {_fmt(length)} (v̂ must be a "
+                           "unit vector), and mind the sign rule (if a < 0 use −v̂)."),
+    ]
+    return _judge(a, lambda v: _to_float(v, "a"), expected, _same_number,
+                  f"a = {_fmt(expected)} is the distance from P to the plane (v̂ is the unit normal).",
+                  traps, _closeness(expected))
+
+
+def sign_rule(v: Any, a: Any, P: Any, plane: Any) -> Feedback:
+    """Exercise: the v̂ and a the lecture uses for this P (after the rule "if a < 0 use −v̂")."""
+    if v is Ellipsis or a is Ellipsis:
+        return NOT_ANSWERED
+    expected_v, expected_a = numeric.perpendicular_ray(P, plane)
+    try:
+        v_value = _to_vector(v, "v̂")
+        a_value = _to_float(a, "a")
+    except _Unusable as problem:
+        return _wrong(f"{problem}.")
+    except Exception as problem:
+        return _wrong(f"your answer could not be read: {type(problem).__name__}: {problem}")
+    length = float(np.linalg.norm(v_value))
+    if not _close(length, 1.0):
+        return _wrong(f"your v̂ has length {_fmt(length)}: v̂ must be a unit vector, "
+                      "±(A, B, C)/√(A² + B² + C²), so that a is a distance.")
+    if _same_point(v_value, -expected_v) and _close(a_value, -expected_a):
+        return _wrong("your a has the wrong sign: P is on the other side of the plane; the "
+                      "lecture flips v̂ (if a < 0 then use −v̂ instead of v̂), which makes a positive.")
+    if _same_point(v_value, expected_v) and _close(a_value, expected_a):
+        return _correct(f"v̂ = {_fmt_point(expected_v)} points from P to the plane and "
+                        f"a = {_fmt(expected_a)} ≥ 0 is the distance.")
+    if _same_point(np.abs(v_value), np.abs(expected_v)) and _close(abs(a_value), expected_a):
+        return _wrong("P + a·v̂ is not on the plane: with this v̂ the ray goes away from the plane. "
+                      "Solve A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0 for a, "
+                      "and if a < 0 use −v̂.")
+    if not _same_point(np.abs(v_value), np.abs(expected_v)):
+        return _wrong("your v̂ is not ⊥ to the plane: v̂ = ±(A, B, C)/√(A² + B² + C²).")
+    return _wrong("your v̂ is right but a is not: solve "
+                  "A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0 for a.")
+
+
+def _foot_traps(P: Any, plane: Any) -> list[_Trap]:
+    n, D = _plane_numbers(plane)
+    point = np.asarray(P, dtype=float)
+    value = float(n @ point + D)
+    length = float(np.linalg.norm(n))
+    return [
+        _Trap(point + value / length**2 * n,
+              "your P₁ is on the wrong side: you moved P away from the plane, as far as it is "
+              "from it. Solve for a; if a < 0 then use −v̂."),
+        _Trap(point - value / length * n,
+              f"your v̂ was not a unit vector: P₁ = P + a·v̂ needs v̂ = (A, B, C)/√(A² + B² + C²); "
+              f"here √(A² + B² + C²) = {_fmt(length)}."),
+        _Trap(point - value * n,
+              "you used (A, B, C) as v̂ and A·x₀ + B·y₀ + C·z₀ + D as a: divide both by "
+              "√(A² + B² + C²), so that v̂ is a unit vector and a a distance."),
+    ]
+
+
+def _foot_diagnosis(P: Any, plane: Any) -> Callable[[Any], str | None]:
+    checked = numeric.as_plane(plane)
+
+    def diagnose(P1: np.ndarray) -> str | None:
+        height = float(checked.signed_distance(P1))
+        scale = max(1.0, float(np.max(np.abs(P1))))
+        if abs(height) > RELATIVE * scale:
+            return (f"your P₁ is not on the plane: it lies {_fmt(height)} from it. P₁ = P + a·v̂ "
+                    "with a solved from A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0.")
+        offset = P1 - np.asarray(P, dtype=float)
+        along = np.cross(offset, checked.unit_normal)
+        if np.linalg.norm(along) > RELATIVE * scale:
+            return ("your P₁ is on the plane, but PP₁ is not ⊥ to it: the ray from P must go "
+                    "along v̂ = ±(A, B, C)/√(A² + B² + C²).")
+        return None
+    return diagnose
+
+
+def foot_of_perpendicular(P1: Any, P: Any, plane: Any) -> Feedback:
+    """Exercise: P₁, where the ray from P ⊥ to the plane meets it (either sign of v̂)."""
+    expected = numeric.project_point_onto_plane(P, plane)
+    return _judge(P1, lambda v: _to_vector(v, "P₁"), expected, _same_point,
+                  f"P₁ = {_fmt_point(expected)}: on the plane, straight below (or above) P.",
+                  _foot_traps(P, plane), _foot_diagnosis(P, plane))
+
+
+_A_SYMBOLS = (sym.x_0, sym.y_0, sym.z_0, sym.A, sym.B, sym.C, sym.D)
+
+
+def a_expression(answer: Any) -> Feedback:
+    """Exercise: a as a SymPy expression in x₀, y₀, z₀, A, B, C, D (either sign of v̂)."""
+    derivation = sym.point_onto_plane()
+    plane_value = sym.plane_equation(sym.P)
+    normal_squared = sym.A**2 + sym.B**2 + sym.C**2
+    if answer is Ellipsis:
+        return NOT_ANSWERED
+    try:
+        value = _to_expression(answer, "a", _A_SYMBOLS)
+    except _Unusable as problem:
+        return _wrong(f"{problem}.")
+    except Exception as problem:
+        return _wrong(f"your answer could not be read: {type(problem).__name__}: {problem}")
+    try:
+        if _same_expression(value, derivation.a, _A_SYMBOLS):
+            return _correct("a = −(A·x₀ + B·y₀ + C·z₀ + D)/√(A² + B² + C²), for v̂ = +(A, B, C)/√(A² + B² + C²).")
+        if _same_expression(value, derivation.a_flipped, _A_SYMBOLS):
+            return _correct("a = (A·x₀ + B·y₀ + C·z₀ + D)/√(A² + B² + C²), for v̂ = −(A, B, C)/√(A² + B² + C²) "
+                            "(the lecture allows either sign of v̂).")
+        traps = [
+            (-plane_value / normal_squared, "you divided by A² + B² + C², not by its square root: "
+             "with the unit v̂ = (A, B, C)/√(A² + B² + C²), n·v̂ = √(A² + B² + C²)."),
+            (plane_value / normal_squared, "you divided by A² + B² + C², not by its square root: "
+             "with the unit v̂ = ±(A, B, C)/√(A² + B² + C²), n·v̂ = ±√(A² + B² + C²)."),
+            (-plane_value, "that is the a for the unnormalised v̂ = (A, B, C) with |n| = 1: "
+             "divide by √(A² + B² + C²) so that v̂ is a unit vector and a a distance."),
+            (plane_value, "divide by √(A² + B² + C²): a is a distance only when v̂ is a unit vector."),
+            (derivation.distance, "that is the distance |a|, not a: the sign of a says on which "
+             "side of the plane P lies; give a for one choice of v̂ (no absolute value)."),
+        ]
+        for wrong, hint in traps:
+            if _same_expression(value, wrong, _A_SYMBOLS):
+                return _wrong(hint)
+    except Exception as problem:
+        return _wrong(f"your expression could not be compared: {type(problem).__name__}: {problem}")
+    return _wrong("that is not a: substitute the ray x = x₀ + a·v_x, … into A·x + B·y + C·z + D = 0 "
+                  "with v̂ = (A, B, C)/√(A² + B² + C²), and solve for a.")
+
+
+_PROJECT_POINT_CASES = (
+    _Case((np.array([1.0, 2.0, 3.0]), (0.0, 0.0, 1.0, 0.0)), "P = (1, 2, 3) above the plane z = 0"),
+    _Case((np.array([1.0, 2.0, -3.0]), (0.0, 0.0, 1.0, 0.0)), "P = (1, 2, −3) below the plane z = 0"),
+    _Case((np.array([4.0, 5.0, 6.0]), (2.0, 1.0, 2.0, -6.0)),
+          "P = (4, 5, 6) and the plane 2x + y + 2z − 6 = 0 (normal of length 3)"),
+    _Case((np.array([-1.0, 0.5, 2.0]), np.array([0.0, -3.0, 4.0, 10.0])),
+          "P = (−1, 0.5, 2) and the plane −3y + 4z + 10 = 0"),
+    _Case((np.array([3.0, 0.0, 0.0]), (1.0, 1.0, 1.0, -3.0)), "P = (3, 0, 0), which lies on the plane x + y + z = 3"),
+    _Case(([10.0, -20.0, 30.0], [0.0, 5.0, 0.0, 0.0]),
+          "P = [10, −20, 30] and the plane [0, 5, 0, 0] given as lists"),
+)
+
+
+def project_point_function(function: Any) -> Feedback:
+    """Exercise: ``project_point(P, plane)`` returning P₁, on hidden cases."""
+    return _check_function(
+        function, _PROJECT_POINT_CASES,
+        lambda P, plane: numeric.project_point_onto_plane(P, plane),
+        lambda v: _to_vector(v, "P₁"), _same_point, _foot_traps,
+        "the foot of the perpendicular P₁", "project_point")
+
+
+# ======================================================================================
+# 02 A segment onto a plane (orthogonal projection)
+# ======================================================================================
+
+
+def _unit(u: Any) -> np.ndarray:
+    vector = np.asarray(u, dtype=float)
+    return vector / np.linalg.norm(vector)
+
+
+def _orthogonal_traps(P: Any, u: Any, l: Any, plane: Any) -> list[_Trap]:
+    n, _ = _plane_numbers(plane)
+    cosine = float(abs(_unit(u) @ (n / np.linalg.norm(n))))
+    length = float(l)
+    raw = np.asarray(u, dtype=float)
+    raw_in_plane = raw - (raw @ n) / (n @ n) * n
+    traps = [
+        _Trap(length * cosine, "you kept the part of PQ along the normal (l·|û·n̂|, a cosine); "
+                               "the image keeps the part in the plane: t = l·√(1 − (û·n̂)²)."),
+        _Trap(length, "t = l only when PQ is parallel to the plane; shoot a ray ⊥ to the plane "
+                      "from P and from Q and measure P₁Q₁."),
+    ]
+    if not _close(float(np.linalg.norm(raw)), 1.0):
+        traps.append(_Trap(length * float(np.linalg.norm(raw_in_plane)),
+                           "û must be a unit vector for Q = P + l·û to be at distance l from P: "
+                           "normalise u first."))
+    return traps
+
+
+def orthogonal_image_length(t: Any, P: Any, u: Any, l: Any, plane: Any) -> Feedback:
+    """Exercise: t = |P₁Q₁| for the segment PQ, Q = P + l·û, projected ⊥ onto the plane."""
+    _, _, expected = numeric.project_segment_onto_plane(P, u, l, plane)
+    return _judge(t, lambda v: _to_float(v, "t"), expected, _same_number,
+                  f"t = {_fmt(expected)} = l·√(1 − (û·n̂)²): the image keeps the part of PQ in the plane.",
+                  _orthogonal_traps(P, u, l, plane), _closeness(expected))
+
+
+#: Segment lengths at which an answer t(l) is compared with the numerical t: seeded,
+#: away from l = 0 (where every t(l) through the origin agrees).
+_SAMPLE_LENGTHS = tuple(float(value) for value in np.random.default_rng(7).uniform(0.3, 4.0, 6))
+
+
+def _same_function_of_l(answer: sp.Expr, reference: Callable[[float], float]) -> bool:
+    """The expression t(l) equals the reference function at every sample length."""
+    for length in _SAMPLE_LENGTHS:
+        value = complex(answer.subs(sym.l, length).evalf(30))
+        wanted = reference(length)
+        if abs(value.imag) > 1e-12 or not _close(value.real, wanted, 1e-9):
+            return False
+    return True
+
+
+def _is_linear_in_l(expression: sp.Expr) -> bool:
+    return sp.simplify(sp.diff(expression, sym.l, 2)) == 0
+
+
+def _judge_t_of_l(answer: Any, reference: Callable[[float], float], success: str,
+                  traps: Sequence[_Trap], diagnose: Callable[[sp.Expr], str | None]) -> Feedback:
+    """Judge t(l) by its values: the traps are functions of l too."""
+    def same(value: sp.Expr, wanted: Callable[[float], float]) -> bool:
+        return _same_function_of_l(value, wanted)
+
+    return _judge(answer, lambda v: _to_expression(v, "t", (sym.l,)), reference, same,
+                  success, traps, diagnose,
+                  otherwise="that is not t(l): at some lengths l it differs from |P₁Q₁|.")
+
+
+def orthogonal_t_of_l(answer: Any, P: Any, u: Any, plane: Any) -> Feedback:
+    """Exercise: t(l) as a SymPy expression in l for the given P, û and plane.
+
+    Compared with :func:`course.numeric.project_segment_onto_plane` at several l.
+    """
+    def reference(length: float) -> float:
+        return float(numeric.project_segment_onto_plane(P, u, length, plane)[2])
+
+    n, _ = _plane_numbers(plane)
+    cosine = float(abs(_unit(u) @ (n / np.linalg.norm(n))))
+    traps = [
+        _Trap(lambda length: length * cosine,
+              "you kept the part along the normal (l·|û·n̂|, a cosine); the image "
+              "keeps the part in the plane: t = l·√(1 − (û·n̂)²)."),
+        _Trap(lambda length: length,
+              "t = l only when PQ is parallel to the plane; measure P₁Q₁ with the rays ⊥ "
+              "to the plane from P and from Q."),
+    ]
+
+    def diagnose(value: sp.Expr) -> str | None:
+        if not _is_linear_in_l(value):
+            return ("your t(l) is not linear in l; in the orthogonal case it is: t(2l) = 2·t(l), "
+                    "because a ray ⊥ to the plane keeps the same direction for every point of PQ.")
+        return None
+
+    slope = reference(1.0)
+    return _judge_t_of_l(answer, reference,
+                         f"t(l) = {_fmt(slope)}·l: linear in l, t = l·√(1 − (û·n̂)²).",
+                         traps, diagnose)
+
+
+_IMAGE_LENGTH_CASES = (
+    _Case((np.array([0.0, 0.0, 3.0]), np.array([1.0, 0.0, 0.0]), 2.0, (0.0, 0.0, 1.0, 0.0)),
+          "û = (1, 0, 0) parallel to the plane z = 0, l = 2"),
+    _Case((np.array([1.0, 1.0, 3.0]), np.array([0.6, 0.0, 0.8]), 5.0, (0.0, 0.0, 2.0, -2.0)),
+          "û = (0.6, 0, 0.8), l = 5 and the plane 2z − 2 = 0"),
+    _Case((np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 1.0]), 4.0, (0.0, 0.0, 1.0, 5.0)),
+          "û = (0, 0, 1) ⊥ to the plane z = −5 (the image is a point)"),
+    _Case((np.array([0.0, 0.0, 0.0]), np.array([3.0, 0.0, 4.0]), 10.0, (0.0, 0.0, 1.0, 0.0)),
+          "u = (3, 0, 4), not a unit vector (û = u/|u|), l = 10 and the plane z = 0"),
+    _Case((np.array([2.0, -1.0, 0.5]), np.array([1.0, 2.0, 2.0]) / 3.0, 0.0, (1.0, 1.0, 1.0, 1.0)),
+          "l = 0 (Q = P)"),
+    _Case((np.array([2.0, -1.0, 0.5]), np.array([2.0, 1.0, -2.0]) / 3.0, 3.0, (1.0, 2.0, 2.0, -7.0)),
+          "û = (2, 1, −2)/3, l = 3 and the plane x + 2y + 2z − 7 = 0"),
+)
+
+
+def image_length_function(function: Any) -> Feedback:
+    """Exercise: ``image_length(P, u, l, plane)`` returning t, on hidden cases."""
+    return _check_function(
+        function, _IMAGE_LENGTH_CASES,
+        lambda P, u, l, plane: numeric.project_segment_onto_plane(P, u, l, plane)[2],
+        lambda v: _to_float(v, "t"), _same_number, _orthogonal_traps,
+        "the length t of the image P₁Q₁", "image_length")
+
+
+# ======================================================================================
+# 03 Perspective
+# ======================================================================================
+
+
+def _perspective_or_none(P: Any, camera: Any, screen: Any) -> np.ndarray | None:
+    """P₁, or None when the camera cannot see P (numeric refuses with a ValueError)."""
+    try:
+        return numeric.perspective_project_point(P, camera, screen)
+    except ValueError:
+        return None
+
+
+def _perspective_traps(P: Any, camera: Any, screen: Any) -> list[_Trap]:
+    n, D = _plane_numbers(screen)
+    point = np.asarray(P, dtype=float)
+    eye = np.asarray(camera, dtype=float)
+    h = -(n @ eye + D)
+    traps = []
+    offset = point - eye
+    if abs(h) <= 1e-12 * max(1.0, float(np.max(np.abs(eye)))):
+        traps.append(_Trap(eye, "the camera lies on its screen: a = 0 for every P, so every ray "
+                                "from it meets the screen at the camera itself; nothing can be "
+                                "projected, and the answer is None."))
+        return traps
+    if np.linalg.norm(offset) > 0 and abs(offset @ n) > 0:
+        v = offset / np.linalg.norm(offset)
+        a = h / (v @ n)
+        if a < 0:
+            traps.append(_Trap(eye + a * v, "that point is on the screen, but a < 0: the ray from the "
+                                            "camera meets the screen behind the camera. P is behind "
+                                            "the camera and not visible; the answer is None."))
+        traps.append(_Trap(eye + v * abs(h) / np.linalg.norm(n),
+                           "a is measured along v̂, not along the normal: solve "
+                           "A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0 for a."))
+    foot = point - (n @ point + D) / (n @ n) * n
+    traps.append(_Trap(foot, "that is the orthogonal projection of P; in perspective the ray goes "
+                             "from the camera through P: v̂ = (P − camera)/|P − camera|."))
+    return traps
+
+
+def _perspective_diagnosis(P: Any, camera: Any, screen: Any, expected: Any) -> Callable[[Any], str | None]:
+    checked = numeric.as_plane(screen)
+
+    def diagnose(P1: np.ndarray | None) -> str | None:
+        if expected is None:
+            return None if P1 is None else ("the camera cannot see P here, so there is no P₁: "
+                                            "the answer is None.")
+        if P1 is None:
+            return "the camera does see P here (a > 0): give P₁."
+        height = float(checked.signed_distance(P1))
+        if abs(height) > RELATIVE * max(1.0, float(np.max(np.abs(P1)))):
+            return (f"your P₁ is not on the screen: it lies {_fmt(height)} from it. "
+                    "P₁ = camera + a·v̂ with A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0.")
+        ray = np.cross(P1 - np.asarray(camera, dtype=float), np.asarray(P, dtype=float) - np.asarray(camera, dtype=float))
+        if np.linalg.norm(ray) > RELATIVE * max(1.0, float(np.max(np.abs(P1)))) ** 2:
+            return ("your P₁ is on the screen but not on the ray from the camera through P: "
+                    "v̂ = (P − camera)/|P − camera|.")
+        return None
+    return diagnose
+
+
+def perspective_point(P1: Any, P: Any, camera: Any, screen: Any) -> Feedback:
+    """Exercise: P₁ seen from the camera on the screen, or None when the camera cannot see P."""
+    expected = _perspective_or_none(P, camera, screen)
+    success = (f"P₁ = {_fmt_point(expected)}: camera + a·v̂ with a > 0." if expected is not None else
+               "None: the camera cannot see P here, so there is no image P₁.")
+    return _judge(P1, _optional(lambda v: _to_vector(v, "P₁")), expected, _same_point, success,
+                  _perspective_traps(P, camera, screen), _perspective_diagnosis(P, camera, screen, expected))
+
+
+def perspective_t_of_l(answer: Any, P: Any, u: Any, camera: Any, screen: Any) -> Feedback:
+    """Exercise: t(l) in perspective, a SymPy expression in l; the trap is a linear t(l).
+
+    Compared with :func:`course.numeric.perspective_project_segment` at several l.
+    """
+    def reference(length: float) -> float:
+        return float(numeric.perspective_project_segment(P, u, length, camera, screen)[2])
+
+    at_one = reference(1.0)
+    orthogonal = float(numeric.project_segment_onto_plane(P, u, 1.0, screen)[2])
+    linear_hint = ("t(l) is not linear in perspective: ŵ contains l, so b and Q₁ depend on l "
+                   "non-linearly; a segment twice as long gives an image less than twice as long.")
+    traps = [
+        _Trap(lambda length: at_one * length, linear_hint + " (You scaled t(1) by l.)"),
+        _Trap(lambda length: orthogonal * length,
+              "that is the orthogonal projection's t(l) = l·√(1 − (û·n̂)²); in perspective, shoot "
+              "the rays from the camera through P and through Q."),
+    ]
+
+    def diagnose(value: sp.Expr) -> str | None:
+        if _is_linear_in_l(value):
+            return linear_hint
+        if abs(complex(value.subs(sym.l, 0).evalf())) > 1e-12:
+            return "your t(0) is not 0: when l = 0, Q = P and the image is the single point P₁."
+        return None
+
+    return _judge_t_of_l(answer, reference,
+                         "t(l) = |P₁Q₁| for every l: not linear in l, and it tends to a finite "
+                         "limit (the distance from P₁ to the vanishing point).", traps, diagnose)
+
+
+def _perspective_length_or_none(P: Any, u: Any, l: Any, camera: Any, screen: Any) -> float | None:
+    try:
+        return numeric.perspective_project_segment(P, u, l, camera, screen)[2]
+    except ValueError:
+        return None
+
+
+def perspective_image_length(t: Any, P: Any, u: Any, l: Any, camera: Any, screen: Any) -> Feedback:
+    """Exercise: the length of the image of PQ on the screen, or None when it has none."""
+    expected = _perspective_length_or_none(P, u, l, camera, screen)
+    n, D = _plane_numbers(screen)
+    eye = np.asarray(camera, dtype=float)
+    Q = np.asarray(P, dtype=float) + float(l) * _unit(u)
+    traps = []
+    if expected is None:
+        w = (Q - eye) / np.linalg.norm(Q - eye)
+        if abs(w @ n) > 0:
+            b = -(n @ eye + D) / (w @ n)
+            P1 = _perspective_or_none(P, camera, screen)
+            if P1 is not None:
+                bogus = float(np.linalg.norm(eye + b * w - P1))
+                traps.append(_Trap(bogus, "Q is behind the camera (b < 0): the segment crosses the "
+                                          "camera's plane, so its image runs off the screen to infinity; "
+                                          "|P₁Q₁| measures a bogus Q₁. The answer is None."))
+    success = (f"t = {_fmt(expected)}." if expected is not None else
+               "None: PQ crosses the camera's plane, so it has no finite image.")
+    return _judge(t, _optional(lambda v: _to_float(v, "t")), expected, _same_number, success,
+                  traps, _closeness(expected, "PQ crosses the camera's plane (part of it is behind "
+                                              "the camera), so it has no finite image."))
+
+
+_PERSPECTIVE_CASES = (
+    _Case((np.array([2.0, 4.0, 4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, 1.0, -1.0)),
+          "P = (2, 4, 4), the camera at the origin and the screen z = 1"),
+    _Case((np.array([1.0, -2.0, 9.0]), np.array([1.0, 1.0, 1.0]), (0.0, 0.0, 2.0, -6.0)),
+          "P = (1, −2, 9), the camera at (1, 1, 1) and the screen 2z − 6 = 0"),
+    _Case((np.array([0.5, 0.5, 0.5]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, 1.0, -1.0)),
+          "P = (0.5, 0.5, 0.5) between the camera at the origin and the screen z = 1"),
+    _Case((np.array([3.0, 1.0, 2.0]), np.array([0.0, 0.0, 0.0]), (1.0, 1.0, 1.0, -1.0)),
+          "P = (3, 1, 2), the camera at the origin and the screen x + y + z = 1"),
+    _Case((np.array([2.0, 4.0, -4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, 1.0, -1.0)),
+          "P = (2, 4, −4) behind the camera at the origin (screen z = 1)"),
+    _Case((np.array([2.0, 4.0, 0.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, 1.0, -1.0)),
+          "P = (2, 4, 0) in the camera's plane z = 0 (screen z = 1)"),
+    _Case((np.array([2.0, 4.0, 4.0]), np.array([0.0, 0.0, 1.0]), (0.0, 0.0, 1.0, -1.0)),
+          "the camera (0, 0, 1) on its screen z = 1"),
+)
+
+
+def perspective_point_function(function: Any) -> Feedback:
+    """Exercise: ``project_from_camera(P, camera, screen)`` returning P₁ or None, on hidden cases."""
+    return _check_function(
+        function, _PERSPECTIVE_CASES, _perspective_or_none,
+        lambda v: _to_vector(v, "P₁"), _same_point, _perspective_traps,
+        "the image P₁ on the screen", "project_from_camera",
+        "Return None when the camera cannot see P (or cannot project at all)")
+
+
+# ======================================================================================
+# 04 The sphere and spherical coordinates
+# ======================================================================================
+
+
+def _sphere_traps(centre: Any, r: Any, theta: Any, phi: Any) -> list[_Trap]:
+    middle = np.asarray(centre, dtype=float)
+    radius, polar, azimuth = float(r), float(theta), float(phi)
+    swapped = np.array([math.sin(azimuth) * math.cos(polar), math.sin(azimuth) * math.sin(polar),
+                        math.cos(azimuth)])
+    u_r = numeric.spherical_basis(polar, azimuth)[0]
+    in_degrees = numeric.spherical_basis(math.radians(polar), math.radians(azimuth))[0]
+    return [
+        _Trap(middle + radius * swapped,
+              "you swapped θ and φ: θ is the polar angle from +z (z = l + r·cos θ), φ the azimuth in "
+              "the xy-plane from +x; swapped, (û_r, û_θ, û_φ) turns into a left-handed basis."),
+        _Trap(middle + u_r, "multiply û_r by the radius: (x, y, z) = (h, k, l) + r·û_r."),
+        _Trap(radius * u_r, "add the centre: (x, y, z) = (h, k, l) + r·û_r."),
+        _Trap(middle + radius * in_degrees,
+              "the angles are in radians here; you treated them as degrees."),
+    ]
+
+
+def _sphere_diagnosis(centre: Any, r: Any) -> Callable[[np.ndarray], str | None]:
+    middle = np.asarray(centre, dtype=float)
+
+    def diagnose(X: np.ndarray) -> str | None:
+        squared = float(np.sum((X - middle) ** 2))
+        if not _close(squared, float(r) ** 2):
+            return (f"your point is not on the sphere: (x − h)² + (y − k)² + (z − l)² = "
+                    f"{_fmt(squared)}, not r² = {_fmt(float(r) ** 2)}.")
+        return ("your point is on the sphere, but not at these θ and φ: û_r = "
+                "(sin θ cos φ, sin θ sin φ, cos θ).")
+    return diagnose
+
+
+def sphere_point(X: Any, centre: Any, r: Any, theta: Any, phi: Any) -> Feedback:
+    """Exercise: the point of the sphere at the angles θ (polar) and φ (azimuth)."""
+    expected = numeric.spherical_point(centre, r, theta, phi)
+    return _judge(X, lambda v: _to_vector(v, "the point"), expected, _same_point,
+                  f"(x, y, z) = {_fmt_point(expected)} = (h, k, l) + r·û_r(θ, φ).",
+                  _sphere_traps(centre, r, theta, phi), _sphere_diagnosis(centre, r))
+
+
+def outward_normal(normal: Any, X: Any, centre: Any, r: Any) -> Feedback:
+    """Exercise: the outward unit normal û_r at the point X of the sphere."""
+    middle = np.asarray(centre, dtype=float)
+    offset = np.asarray(X, dtype=float) - middle
+    expected = offset / np.linalg.norm(offset)
+    traps = [
+        _Trap(offset, f"û_r is a unit vector: divide X − (h, k, l) by its length r = {_fmt(float(r))}."),
+        _Trap(-expected, "that normal points inward; û_r points out of the sphere, from the centre to X."),
+    ]
+
+    def diagnose(value: np.ndarray) -> str | None:
+        length = float(np.linalg.norm(value))
+        if not _close(length, 1.0):
+            return f"your normal has length {_fmt(length)}; û_r is a unit vector."
+        return "your normal is not along X − (h, k, l): û_r points from the centre to X."
+
+    return _judge(normal, lambda v: _to_vector(v, "û_r"), expected, _same_point,
+                  f"û_r = {_fmt_point(expected)} = (X − (h, k, l))/r.", traps, diagnose)
+
+
+def spherical_basis_vector(answer: Any, name: str) -> Feedback:
+    """Exercise: û_θ or û_φ (``name`` "theta" or "phi") as three SymPy expressions in θ and φ."""
+    basis = sym.spherical_basis()
+    swapped = sym.spherical_basis(sym.phi, sym.theta)
+    if name not in ("theta", "phi"):
+        return _wrong(f"name must be 'theta' or 'phi', not {name!r}.")
+    expected = basis.u_theta if name == "theta" else basis.u_phi
+    swapped_vector = swapped.u_theta if name == "theta" else swapped.u_phi
+    letter = "θ" if name == "theta" else "φ"
+    angles = (sym.theta, sym.phi)
+    derivative = sym.sphere_parametric().diff(sym.theta if name == "theta" else sym.phi)
+    derivative = derivative.subs(sym.r, 1)
+
+    def read(value: Any) -> list[sp.Expr]:
+        if isinstance(value, sp.MatrixBase):
+            value = list(value)
+        if isinstance(value, np.ndarray):
+            value = list(value.reshape(-1))
+        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+            raise _Unusable(f"û_{letter} should be three SymPy expressions, e.g. "
+                            f"[sp.cos(theta), 0, 1], not {_describe(value)}")
+        if len(value) != 3:
+            raise _Unusable(f"û_{letter} should have 3 components, but it has {len(value)}")
+        return [_to_expression(item, f"each component of û_{letter}", angles) for item in value]
+
+    def same(x: list[sp.Expr], y: Sequence[sp.Expr]) -> bool:
+        return _same_vector_expression(x, list(y), angles)
+
+    traps = [
+        _Trap(list(-expected), f"with your û_{letter} the basis (û_r, û_θ, û_φ) is left-handed: "
+                               "û_r × û_θ must equal +û_φ. Flip its sign."),
+        _Trap(list(swapped_vector), "you swapped θ and φ: θ is the polar angle from +z, φ the "
+                                    "azimuth; with them swapped (û_r, û_θ, û_φ) is left-handed."),
+        _Trap(list(derivative), f"that is ∂/∂{letter} of û_r, not yet a unit vector: divide it by its "
+                                f"length{' sin θ' if name == 'phi' else ''}."),
+    ]
+    return _judge(answer, read, list(expected), same,
+                  f"û_{letter} = ({', '.join(sp.sstr(c) for c in expected)}): a unit vector, ⊥ to û_r, "
+                  "and (û_r, û_θ, û_φ) is right-handed.", traps,
+                  otherwise=f"that is not û_{letter}: differentiate (h, k, l) + r·û_r with respect "
+                            f"to {letter} and normalise.")
+
+
+def tangent_plane(coefficients: Any, centre: Any, r: Any, theta: Any, phi: Any) -> Feedback:
+    """Exercise: (A, B, C, D) of the tangent plane at P(θ, φ); any non-zero multiple is the same plane."""
+    expected_plane = numeric.tangent_plane(centre, r, theta, phi)
+    expected = np.array(expected_plane, dtype=float)
+    u_r = expected[:3]
+    middle = np.asarray(centre, dtype=float)
+
+    def same(x: np.ndarray, y: np.ndarray) -> bool:
+        # Two coefficient rows describe the same plane when one is a multiple of the other.
+        scale = float(np.max(np.abs(x[:3])))
+        if scale == 0:
+            return False
+        k = float(x[:3] @ y[:3]) / float(y[:3] @ y[:3])
+        return k != 0 and _same_point(x / abs(k), np.sign(k) * y)
+
+    def read(value: Any) -> np.ndarray:
+        row = _to_vector(value, "(A, B, C, D)", size=4)
+        if np.allclose(row[:3], 0):
+            raise _Unusable("A = B = C = 0 is no plane: its normal (A, B, C) is the zero vector")
+        return row
+
+    traps = [
+        _Trap(np.append(u_r, float(u_r @ middle)),
+              "your plane goes through the reflection of P: D = −û_r·P, with a minus sign."),
+        _Trap(np.append(u_r, -float(u_r @ middle)),
+              "your plane goes through the centre, not through P: D = −û_r·P with P = (h, k, l) + r·û_r."),
+    ]
+
+    def diagnose(value: np.ndarray) -> str | None:
+        if np.linalg.norm(np.cross(value[:3], u_r)) > RELATIVE * float(np.linalg.norm(value[:3])):
+            return "your normal (A, B, C) is not along û_r: the outward normal at P is û_r."
+        return "your normal is right, but the plane does not go through P: D = −(A, B, C)·P."
+
+    return _judge(coefficients, read, expected, same,
+                  f"(A, B, C, D) = {_fmt_point(expected)} (or any non-zero multiple): normal û_r, "
+                  "through P.", traps, diagnose)
+
+
+_SPHERE_CASES = (
+    _Case((np.array([0.0, 0.0, 0.0]), 1.0, math.pi / 2, 0.0), "the unit sphere, θ = π/2, φ = 0"),
+    _Case((np.array([1.0, 2.0, 3.0]), 2.0, math.pi / 3, math.pi / 2), "centre (1, 2, 3), r = 2, θ = π/3, φ = π/2"),
+    _Case((np.array([0.0, 0.0, 0.0]), 3.0, 0.0, 1.0), "the north pole θ = 0 (φ = 1 does not matter)"),
+    _Case((np.array([-1.0, 0.0, 2.0]), 0.5, math.pi, 2.0), "the south pole θ = π"),
+    _Case((np.array([0.0, 1.0, 0.0]), 1.5, 2.0, 4.0), "θ = 2, φ = 4 (more than π)"),
+    _Case((np.array([5.0, -5.0, 5.0]), 10.0, 0.3, -1.2), "a negative azimuth φ = −1.2"),
+)
+
+
+def sphere_point_function(function: Any) -> Feedback:
+    """Exercise: ``sphere_point(centre, r, theta, phi)`` returning the point, on hidden cases."""
+    return _check_function(
+        function, _SPHERE_CASES,
+        lambda centre, r, theta, phi: numeric.spherical_point(centre, r, theta, phi),
+        lambda v: _to_vector(v, "the point"), _same_point, _sphere_traps,
+        "(h, k, l) + r·û_r(θ, φ)", "sphere_point")
+
+
+# ======================================================================================
+# 05 Ray–sphere intersection
+# ======================================================================================
+
+
+def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
+    """Exercise: (a, b, c) of a·t² + b·t + c = 0 for the ray E + t·v (v as given)."""
+    direction = np.asarray(v, dtype=float)
+    f = np.asarray(E, dtype=float) - np.asarray(centre, dtype=float)
+    radius = float(r)
+    expected = np.array([direction @ direction, 2 * direction @ f, f @ f - radius**2])
+    traps = [
+        _Trap(np.array([expected[0], direction @ f, expected[2]]),
+              "b lacks its factor 2: (x₀ + t·v_x − h)² = v_x²·t² + 2·v_x·(x₀ − h)·t + (x₀ − h)², "
+              "so b = 2·v̂·(E − (h, k, l))."),
+        _Trap(np.array([expected[0], -expected[1], expected[2]]),
+              "b has the wrong sign: it is 2·v̂·(E − (h, k, l)), eye minus centre."),
+        _Trap(np.array([expected[0], expected[1], f @ f + radius**2]),
+              "c = |E − (h, k, l)|² − r²: r² moves to the left-hand side with a minus sign."),
+        _Trap(np.array([1.0, expected[1], expected[2]]),
+              "a = v̂·v̂ = v_x² + v_y² + v_z², which is 1 only for a unit v̂; this v is not one."),
+    ]
+    return _judge(coefficients, lambda value: _to_vector(value, "(a, b, c)"), expected, _same_point,
+                  f"(a, b, c) = {_fmt_point(expected)}: a = v·v, b = 2·v·(E − (h, k, l)), "
+                  "c = |E − (h, k, l)|² − r².", traps)
+
+
+def _visible_or_none(E: Any, v: Any, centre: Any, r: Any) -> float | None:
+    hit = numeric.intersect_ray_sphere(np.asarray(E, dtype=float), np.asarray(v, dtype=float),
+                                       np.asarray(centre, dtype=float), float(r))
+    return None if math.isnan(hit.t_visible) else float(hit.t_visible)
+
+
+def _visible_traps(E: Any, v: Any, centre: Any, r: Any) -> list[_Trap]:
+    direction = np.asarray(v, dtype=np.float64)
+    length = float(np.linalg.norm(direction))
+    hit = numeric.intersect_ray_sphere(np.asarray(E, dtype=float), direction,
+                                       np.asarray(centre, dtype=float), float(r))
+    traps = []
+    if hit.case == "tangent":
+        traps.append(_Trap(None, "b² − 4ac = 0 is a tangent ray: it touches the sphere at P1 = P2 "
+                                 "(t = −b/2a); that is a hit, not a miss."))
+    if hit.case == "two" and hit.t2 < 0:
+        for root in (hit.t1, hit.t2, -hit.t1, -hit.t2):
+            traps.append(_Trap(root, "b² − 4ac > 0, but both roots are negative: the sphere is "
+                                     "behind the eye. Only t ≥ 0 is in front of the eye; the eye "
+                                     "sees nothing (None)."))
+    if hit.case == "two" and hit.t1 < 0 <= hit.t2:
+        traps.append(_Trap(hit.t1, "t1 < 0 is behind the eye: the eye is inside the sphere and "
+                                   "sees P2, at t2 ≥ 0."))
+        traps.append(_Trap(-hit.t1, "|t1| is not a hit in front of the eye: the eye is inside the "
+                                    "sphere; it sees P2 at t2 ≥ 0."))
+    if not _close(length, 1.0) and not math.isnan(hit.t_visible):
+        traps.append(_Trap(hit.t_visible / length,
+                           f"that t is the root for |v| = {_fmt(length)}: t is a distance only along "
+                           "a unit v̂ (then a = v̂·v̂ = 1); normalise v first, or multiply t by |v|."))
+    if np.asarray(E).dtype == np.float32 or np.asarray(centre).dtype == np.float32:
+        single = _slide_formula_float32(E, v, centre, r)
+        if single is None or not _same_number(single, hit.t_visible):
+            traps.append(_Trap(single, "in float32 the slide formula loses every digit of b² − 4ac "
+                                       "for a far, small sphere (b² and 4ac agree in all their "
+                                       "digits). Compute in float64 (np.asarray(…, dtype=float)) or "
+                                       "use Δ = r² − |f − (f·v̂)v̂|² with f = E − (h, k, l)."))
+    return traps
+
+
+def _slide_formula_float32(E: Any, v: Any, centre: Any, r: Any) -> float | None:
+    """The lecture's t = −b/2a − √(b² − 4ac)/2a, evaluated entirely in float32."""
+    direction = np.asarray(v, dtype=np.float32)
+    direction = direction / np.sqrt(direction @ direction)
+    f = np.asarray(E, dtype=np.float32) - np.asarray(centre, dtype=np.float32)
+    radius = np.float32(r)
+    a = direction @ direction
+    b = np.float32(2) * (direction @ f)
+    c = f @ f - radius * radius
+    discriminant = b * b - np.float32(4) * a * c
+    if discriminant < 0:
+        return None
+    with np.errstate(all="ignore"):
+        roots = [(-b - np.sqrt(discriminant)) / (2 * a), (-b + np.sqrt(discriminant)) / (2 * a)]
+    visible = [float(t) for t in roots if t >= 0]
+    return visible[0] if visible else None
+
+
+def visible_distance(t: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
+    """Exercise: the distance from the eye to the point it sees on the sphere, or None."""
+    expected = _visible_or_none(E, v, centre, r)
+    success = (f"t = {_fmt(expected)}: the nearest point with t ≥ 0, a distance along the unit v̂."
+               if expected is not None else "None: the eye sees nothing of this sphere.")
+    return _judge(t, _optional(lambda value: _to_float(value, "t")), expected, _same_number,
+                  success, _visible_traps(E, v, centre, r),
+                  _closeness(expected, "the eye sees nothing of this sphere: no root t ≥ 0."))
+
+
+_FAR = np.float32
+_VISIBLE_CASES = (
+    _Case((np.array([0.0, 0.0, -5.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "E = (0, 0, −5) looking along +z at the unit sphere"),
+    _Case((np.array([0.0, 2.0, -5.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "a ray that misses the unit sphere"),
+    _Case((np.array([0.0, 1.0, -5.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "the tangent ray from E = (0, 1, −5) along +z (b² − 4ac = 0)"),
+    _Case((np.array([0.0, 0.0, 5.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "the unit sphere behind the eye E = (0, 0, 5) looking along +z"),
+    _Case((np.array([0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 2.0),
+          "the eye inside the sphere (at its centre, r = 2)"),
+    _Case((np.array([1.0, 1.0, -4.0]), np.array([0.0, 0.0, 3.0]), np.array([1.0, 1.0, 2.0]), 1.5),
+          "v = (0, 0, 3), not a unit vector (t must be a distance)"),
+    _Case((np.array([0.0, 0.0, 0.0], _FAR), np.array([0.0, 0.0, 1.0], _FAR),
+           np.array([0.0, 0.6, 5000.0], _FAR), _FAR(1.0)),
+          "a far, small sphere in float32: centre (0, 0.6, 5000), r = 1", rtol=1e-5),
+)
+
+
+def visible_distance_function(function: Any) -> Feedback:
+    """Exercise: ``visible_distance(E, v, centre, r)`` returning t or None, on hidden cases."""
+    return _check_function(
+        function, _VISIBLE_CASES, _visible_or_none,
+        lambda value: _to_float(value, "t"), _same_number, _visible_traps,
+        "the distance to the nearest visible point", "visible_distance",
+        "Return None when the eye sees nothing of the sphere")
