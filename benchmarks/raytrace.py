@@ -278,16 +278,22 @@ def count_rays(scene, width, height):
 
 def run_course(scene, width, height, repeats):
     rt.render(scene, 64, 36)  # warm-up: imports, caches
-    trace_time = best_time(lambda: rt.trace(scene, width, height), repeats)
-    full = best_time(lambda: rt.render(scene, width, height), repeats)
-    small = best_time(lambda: rt.render(scene, 640, 360), max(repeats, 5))
-    two_threads = best_time(lambda: rt.render(scene, width, height, workers=2), repeats)
+    runs = {
+        "trace": lambda: rt.trace(scene, width, height),
+        "full": lambda: rt.render(scene, width, height),
+        "small": lambda: rt.render(scene, 640, 360),
+        "two_threads": lambda: rt.render(scene, width, height, workers=2),
+    }
+    # Interleaved and the best of several: on a shared machine other work slows single runs.
+    best = {name: math.inf for name in runs}
+    for _ in range(repeats):
+        for name, function in runs.items():
+            best[name] = min(best[name], best_time(function, 3 if name == "small" else 1))
     tracemalloc.start()
     image = rt.render(scene, width, height)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    return dict(trace=trace_time, full=full, small=small, two_threads=two_threads, peak=peak,
-                image=image)
+    return dict(best, peak=peak, image=image)
 
 
 def run_python(scene, width, height, sample, image):
@@ -309,9 +315,16 @@ def run_python(scene, width, height, sample, image):
 
     primary_time = best_time(primary_only, 1)
     full_time = best_time(full, 1)
-    difference = float(np.max(np.abs(np.array(pixels) - image[rows, cols])))
+    difference = np.max(np.abs(np.array(pixels) - image[rows, cols]), axis=1)
+    # Where a hit lies on a checker line, rounding may pick either square.
+    points = rt.trace(scene, width, height).points[rows, cols]
+    on_line = np.zeros(sample, dtype=bool)
+    for coordinate in (points[:, 0], points[:, 2]):
+        on_line |= np.abs(coordinate - np.round(coordinate)) < 1e-9
     scale = width * height / sample
-    return dict(primary_rate=sample / primary_time, full=full_time * scale, difference=difference)
+    return dict(primary_rate=sample / primary_time, full=full_time * scale,
+                agree=int(np.count_nonzero(difference <= 1e-12)), sample=sample,
+                differ_off_lines=int(np.count_nonzero((difference > 1e-12) & ~on_line)))
 
 
 def run_pyvista(scene, width, height, sample, mesh):
@@ -443,7 +456,8 @@ def main(argv: list[str] | None = None) -> int:
           f"one mirror bounce; {width}×{height} = {pixels:,} primary rays, "
           f"{secondary_rays:,} shadow and mirror rays")
     print(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}, NumPy {np.__version__}")
+          f"Python {platform.python_version()}, NumPy {np.__version__}; load average "
+          f"{os.getloadavg()[0]:.1f} at the start")
 
     ours = run_course(scene, width, height, args.repeats)
     python = run_python(scene, width, height, args.python_sample, ours["image"])
@@ -486,8 +500,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{ours['image'].nbytes / 1e6:.0f} MB")
     print(f"process peak resident memory (all methods, getrusage): "
           f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
-    print(f"pure-Python pixels vs course.raytrace: largest colour difference "
-          f"{python['difference']:.1e}")
+    print(f"pure-Python pixels vs course.raytrace: {python['agree']:,} of {python['sample']:,} "
+          f"agree within 1e-12; of the others, {python['differ_off_lines']} are off the checker "
+          "lines (on a line rounding may pick either square)")
     embree_difference = np.abs(embree["image"] - ours["image"]).max(axis=2)
     print(f"trimesh image vs course.raytrace: {np.mean(embree_difference > 1 / 255):.1%} of pixels "
           f"differ by more than 1/255 (facets, silhouettes, the finite ground square)")
