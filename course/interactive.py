@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import html
 import io
-import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -63,16 +62,22 @@ WINDOW_SIZE = (640, 480)
 #: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
 MULTI_SAMPLES = 0
 
-# The colours of the scenes: one meaning each, the same in every explorer.
-COLOURS = {
-    "plane": "#9ecae1",  # the plane / the screen
-    "P": "#d62728",  # the given point P (and Q)
-    "P1": "#1f77b4",  # projected or hit points
-    "ray": "#ff7f0e",  # rays
-    "segment": "#2ca02c",  # the segment PQ and its image
-    "camera": "#333333",  # the camera / the eye
-    "sphere": "#bcbddc",
-}
+def _colours() -> dict[str, str]:
+    """The workbook's palette (course.figures), by what the explorers draw."""
+    from course.figures import PALETTE
+
+    return {
+        "plane": PALETTE.plane,
+        "screen": PALETTE.screen,
+        "P": PALETTE.P,
+        "Q": PALETTE.Q,
+        "P1": PALETTE.projected,
+        "P2": PALETTE.unseen,  # the exit point, which the eye does not see
+        "ray": PALETTE.ray,
+        "segment": PALETTE.segment,
+        "camera": PALETTE.camera,
+        "sphere": PALETTE.sphere,
+    }
 
 
 def backend(name: str | None = None) -> str:
@@ -82,8 +87,9 @@ def backend(name: str | None = None) -> str:
     ----------
     name : str, optional
         ``"static"``, ``"html"``, ``"trame"``, ``"server"`` or ``"client"``. Without
-        it, the environment variable ``COURSE_FIGURES_BACKEND`` decides, and without
-        that, ``"static"``.
+        it, the backend of :func:`course.figures.use_backend` applies, which is the
+        environment variable ``COURSE_FIGURES_BACKEND`` or else ``"static"``: one
+        switch for every figure and explorer.
 
     Returns
     -------
@@ -93,15 +99,20 @@ def backend(name: str | None = None) -> str:
 
     Examples
     --------
-    >>> backend("static")
-    'static'
+    >>> backend("static"), backend("html")
+    ('static', 'static')
     """
-    chosen = name if name is not None else os.environ.get(BACKEND_VARIABLE, "static")
-    chosen = chosen.strip().lower()
+    if name is None:
+        import pyvista as pv
+
+        import course.figures  # noqa: F401  (its import applies COURSE_FIGURES_BACKEND)
+
+        name = str(pv.global_theme.jupyter_backend)
+    chosen = name.strip().lower()
     if chosen not in _KNOWN_BACKENDS:
         raise ValueError(
             f"unknown figure backend {chosen!r}; choose one of {', '.join(_KNOWN_BACKENDS)} "
-            f"(set {BACKEND_VARIABLE} or pass backend=...)"
+            f"(set {BACKEND_VARIABLE} or call course.figures.use_backend)"
         )
     return "static" if chosen == "html" else chosen
 
@@ -187,17 +198,39 @@ class _PlanePatch:
         self.mesh.points = self.template.points @ rotation.T + np.asarray(centre, dtype=float)
 
 
+@dataclass
+class _Surface:
+    """A mesh that changes shape, e.g. the sphere when r moves."""
+
+    mesh: object
+    actor: object
+
+
 class _Labels:
-    """Text labels that follow points: the label positions live in one point cloud."""
+    """Text labels that follow points: the label positions live in one point cloud.
+
+    Labels are given by name; the text shown writes digits as subscripts (P1 → P₁).
+    """
 
     def __init__(self, plotter, names: list[str]):
         import pyvista as pv
+        from vtkmodules.vtkCommonCore import vtkStringArray
+
+        from course.figures import _LABEL_FONT  # DejaVu Sans: it has the subscripts
 
         self.names = names
         self.cloud = pv.PolyData(np.zeros((len(names), 3)))
-        self.cloud.point_data["labels"] = np.array(names)
+        subscripts = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+        texts = [name.translate(subscripts) if _LABEL_FONT else name for name in names]
+        # Through VTK itself: PyVista accepts only ASCII strings, VTK takes UTF-8.
+        label_array = vtkStringArray()
+        label_array.SetName("labels")
+        for text in texts:
+            label_array.InsertNextValue(text)
+        self.cloud.GetPointData().AddArray(label_array)
         plotter.add_point_labels(self.cloud, "labels", always_visible=True, show_points=False,
-                                 shape=None, font_size=18, text_color="black", bold=True)
+                                 shape=None, font_size=18, text_color="black", bold=False,
+                                 font_file=_LABEL_FONT)
 
     def move_to(self, positions: Mapping[str, ArrayLike | None]) -> None:
         # A label whose point does not exist is parked far outside the view.
@@ -238,6 +271,10 @@ class Explorer:
         The lecture's numbers for the current slider positions (see each explorer).
     plotter : pyvista.Plotter
         The one plotter of the scene; its actors move, they are never replaced.
+    parts : dict
+        The moving parts by name (``"P"``, ``"P1"``, ``"ray"``, ``"plane"``, …), each
+        with ``.mesh`` (the pyvista mesh whose points move) and ``.actor``
+        (hidden while its point does not exist, e.g. P1 when the ray misses).
     view : ipywidgets.Widget
         The picture: an ``Image`` under the static backend, the trame viewer otherwise.
     readout : ipywidgets.HTML
@@ -248,10 +285,12 @@ class Explorer:
 
     def __init__(self, title: str, specs: list[SliderSpec],
                  draw: Callable[[dict[str, float]], dict], plotter, *,
-                 backend_name: str | None = None, number_labels: Mapping[str, str]):
+                 backend_name: str | None = None, number_labels: Mapping[str, str],
+                 parts: Mapping[str, object]):
         import ipywidgets as widgets
 
         self.title = title
+        self.parts = dict(parts)
         self.backend = backend(backend_name)
         self.plotter = plotter
         self._draw = draw
@@ -285,9 +324,16 @@ class Explorer:
         if self.backend == "static":
             width, height = self.plotter.window_size
             return widgets.Image(format="png", width=width, height=height)
-        self.plotter.render()
-        shown = self.plotter.show(jupyter_backend=self.backend, return_viewer=True,
-                                  auto_close=False)
+        try:
+            from trame_pyvista import show_trame
+        except ImportError:
+            raise ValueError(
+                f"the {self.backend!r} backend needs trame-pyvista: "
+                "pip install 'pyvista[jupyter]', or use the 'static' backend"
+            ) from None
+        # One off-screen render first, so that the viewer opens on a finished picture.
+        self.plotter.screenshot(return_img=True)
+        shown = show_trame(self.plotter, mode=self.backend)
         self._live_viewer = shown.viewer
         return shown
 
@@ -469,10 +515,11 @@ def explore_point_onto_plane(P: ArrayLike = (1.0, 0.5, 2.0), *, tilt: float = 20
         SliderSpec("offset", "offset −D", -2.0, 2.0, 0.05, float(offset)),
     ]
     plotter = _new_plotter((1.0, -0.9, 0.6), (0.0, 0.0, 1.0), (-3, 3, -3, 3, -3, 3))
-    patch = _PlanePatch(plotter, COLOURS["plane"], size=6.0)
-    marker_P = _Marker(plotter, COLOURS["P"], 0.12)
-    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.12)
-    ray = _Segment(plotter, COLOURS["ray"], width=5.0)
+    colours = _colours()
+    patch = _PlanePatch(plotter, colours["plane"], size=6.0)
+    marker_P = _Marker(plotter, colours["P"], 0.12)
+    marker_P1 = _Marker(plotter, colours["P1"], 0.12)
+    ray = _Segment(plotter, colours["ray"], width=5.0)
     labels = _Labels(plotter, ["P", "P1"])
 
     def draw(values: dict[str, float]) -> dict:
@@ -496,6 +543,7 @@ def explore_point_onto_plane(P: ArrayLike = (1.0, 0.5, 2.0), *, tilt: float = 20
         "A point onto a plane", specs, draw, plotter, backend_name=backend,
         number_labels={"A": "A", "B": "B", "C": "C", "D": "D", "v": "v̂",
                        "a": "a (distance P to plane)", "P1": "P₁ = P + a·v̂"},
+        parts={"plane": patch, "P": marker_P, "P1": marker_P1, "ray": ray},
     )
 
 
@@ -552,17 +600,18 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
     reach = np.array([start, far_end, [-3.0, -3.0, 0.5], [3.0, 3.0, specs[2].maximum]])
     bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
     plotter = _new_plotter((1.0, -1.3, 0.35), (0.0, 0.0, 1.0), bounds)
-    screen = _PlanePatch(plotter, COLOURS["plane"], size=6.0)
+    colours = _colours()
+    screen = _PlanePatch(plotter, colours["screen"], size=6.0)
     screen.move_to(PERSPECTIVE_SCREEN, (0.0, 0.0, 0.0))
-    marker_camera = _Marker(plotter, COLOURS["camera"], 0.15)
-    marker_P = _Marker(plotter, COLOURS["P"], 0.1)
-    marker_Q = _Marker(plotter, COLOURS["P"], 0.1)
-    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.08)
-    marker_Q1 = _Marker(plotter, COLOURS["P1"], 0.08)
-    segment = _Segment(plotter, COLOURS["segment"], width=6.0)
-    image = _Segment(plotter, COLOURS["P1"], width=6.0)
-    ray_P = _Segment(plotter, COLOURS["ray"], width=2.0)
-    ray_Q = _Segment(plotter, COLOURS["ray"], width=2.0)
+    marker_camera = _Marker(plotter, colours["camera"], 0.15)
+    marker_P = _Marker(plotter, colours["P"], 0.1)
+    marker_Q = _Marker(plotter, colours["Q"], 0.1)
+    marker_P1 = _Marker(plotter, colours["P1"], 0.08)
+    marker_Q1 = _Marker(plotter, colours["P1"], 0.08)
+    segment = _Segment(plotter, colours["segment"], width=6.0)
+    image = _Segment(plotter, colours["P1"], width=6.0)
+    ray_P = _Segment(plotter, colours["ray"], width=2.0)
+    ray_Q = _Segment(plotter, colours["ray"], width=2.0)
     labels = _Labels(plotter, ["camera", "P", "Q", "P1", "Q1"])
 
     def draw(values: dict[str, float]) -> dict:
@@ -605,6 +654,9 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
         backend_name=backend,
         number_labels={"a": "a (camera to P₁)", "b": "b (camera to Q₁)", "P1": "P₁",
                        "Q1": "Q₁", "t": "t = |P₁Q₁|", "V": "vanishing point of û"},
+        parts={"screen": screen, "camera": marker_camera, "P": marker_P, "Q": marker_Q,
+               "P1": marker_P1, "Q1": marker_Q1, "PQ": segment, "P1Q1": image,
+               "ray_P": ray_P, "ray_Q": ray_Q},
     )
 
 
@@ -670,14 +722,16 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
                       centre_point + 3.5 * up])
     bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
     plotter = _new_plotter(right + 0.35 * up - 0.2 * back, up, bounds)
+    colours = _colours()
     unit_sphere = pv.Sphere(radius=1.0, center=(0.0, 0.0, 0.0),
                             theta_resolution=40, phi_resolution=40)
     sphere_mesh = unit_sphere.copy()
-    plotter.add_mesh(sphere_mesh, color=COLOURS["sphere"], opacity=0.5, smooth_shading=True)
-    marker_E = _Marker(plotter, COLOURS["camera"], 0.15)
-    marker_P1 = _Marker(plotter, COLOURS["P1"], 0.1)
-    marker_P2 = _Marker(plotter, COLOURS["P"], 0.1)
-    ray = _Segment(plotter, COLOURS["ray"], width=4.0)
+    sphere = _Surface(sphere_mesh, plotter.add_mesh(sphere_mesh, color=colours["sphere"],
+                                                    opacity=0.5, smooth_shading=True))
+    marker_E = _Marker(plotter, colours["camera"], 0.15)
+    marker_P1 = _Marker(plotter, colours["P"], 0.1)
+    marker_P2 = _Marker(plotter, colours["P2"], 0.1)
+    ray = _Segment(plotter, colours["ray"], width=4.0)
     labels = _Labels(plotter, ["E", "P1", "P2"])
 
     drawn_radius = [None]
@@ -709,4 +763,5 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
         "A ray aimed at a sphere", specs, draw, plotter, backend_name=backend,
         number_labels={"v": "v̂", "discriminant": "b² − 4ac", "case": "case",
                        "t1": "t1", "t2": "t2", "P1": "P1 = E + t1·v̂", "P2": "P2 = E + t2·v̂"},
+        parts={"sphere": sphere, "E": marker_E, "P1": marker_P1, "P2": marker_P2, "ray": ray},
     )
