@@ -470,12 +470,12 @@ def _sphere_entry(origins, directions, centre, r, t_min):
         return np.where(t > t_min, t, np.nan)
 
 
-def nearest_hits(scene_or_packed, origins, directions, t_min: float = 0.0):
+def nearest_hits(scene: Scene, origins, directions, t_min: float = 0.0):
     """The nearest object each ray meets beyond t_min: (t, index), index −1 for none.
 
     Parameters
     ----------
-    scene_or_packed : Scene
+    scene : Scene
     origins : (3,) or (N, 3) float
     directions : (N, 3) float
         Unit directions.
@@ -489,7 +489,7 @@ def nearest_hits(scene_or_packed, origins, directions, t_min: float = 0.0):
     index : (N,) int
         Which object was hit: 0 … S − 1 the spheres, S … S + P − 1 the planes, −1 nothing.
     """
-    packed = scene_or_packed if isinstance(scene_or_packed, _Packed) else _pack(scene_or_packed)
+    packed = _pack(scene)
     origins = np.asarray(origins, dtype=float)
     origin_rows = origins.reshape(3, 1) if origins.shape == (3,) else np.ascontiguousarray(origins.T)
     direction_rows = np.ascontiguousarray(np.asarray(directions, dtype=float).T)
