@@ -98,8 +98,8 @@ class Palette:
     text: str = "black"
     plane: str = "#56B4E9"        # sky blue
     screen: str = "#F0E442"       # yellow
-    P: str = "#D55E00"            # vermillion: the given point P (and the visible hit P1)
-    Q: str = "#CC79A7"            # reddish purple: Q = P + l·û (and the exit point P2)
+    P: str = "#D55E00"            # vermillion: the given point P (and the hit the eye sees)
+    Q: str = "#CC79A7"            # reddish purple: Q = P + l·û
     projected: str = "#0072B2"    # blue: the images P₁, Q₁ and the segment P₁Q₁ (t)
     segment: str = "#D55E00"      # the segment PQ (length l)
     camera: str = "#333333"       # the camera and the eye E
@@ -309,6 +309,12 @@ class CourseFigure(pv.Plotter):
         self._up = None if up is None else _unit(up)
         self._framed_state = None
 
+    def __repr__(self) -> str:
+        # Stable text (no memory address), because notebooks store it as an output.
+        width, height = STYLE.window_size
+        return (f"<CourseFigure {width}x{height} with {len(self.items)} items; "
+                "call .show() to display it>")
+
     @property
     def point_radius(self) -> float:
         """The radius of a point glyph in this figure."""
@@ -452,6 +458,14 @@ class CourseFigure(pv.Plotter):
                            (x0, x0 + text_width, y0, y0 + text_height)))
         return layout
 
+    def label_boxes(self) -> dict[str, tuple[float, float, float, float]]:
+        """Each label's estimated extent (x0, x1, y0, y1) on the screen, from −1 to 1.
+
+        For checking that no label is cut off; frames the figure first.
+        """
+        self.frame()
+        return {label.text: box for label, (*_, box) in zip(self._labels, self._layout_labels())}
+
     def _keep_labels_inside(self) -> None:
         """Step the camera back until every label's box is inside the picture."""
         for _ in range(4):
@@ -573,19 +587,30 @@ def _oblique_view(plane_normal: NDArray[np.float64],
     return np.cos(elevation) * along_plane + side * np.sin(elevation) * plane_normal
 
 
-def _side_view(looking: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def _side_view(looking: NDArray[np.float64],
+               offsets: NDArray[np.float64] | None = None) -> tuple[NDArray[np.float64],
+                                                                     NDArray[np.float64]]:
     """View direction and up for a camera looking along ``looking``: from the side.
 
     The camera's axis runs from left to right in the picture, and the view is
     turned a little towards the camera and raised a little, so that the screen (which
-    is perpendicular to the axis) shows as a rectangle rather than a line.
+    is perpendicular to the axis) shows as a rectangle rather than a line. With
+    ``offsets`` (the points seen, relative to the camera) "up" is the direction across
+    the axis in which they spread most, so the rays to them fan out in the picture
+    instead of running towards the viewer.
     """
     up_hint = np.array([0.0, 0.0, 1.0])
     if abs(looking @ up_hint) > 0.9:
         up_hint = np.array([0.0, 1.0, 0.0])
+    if offsets is not None:
+        across = offsets - np.outer(offsets @ looking, looking)
+        if np.max(np.linalg.norm(across, axis=1)) > 1e-9 * np.max(np.linalg.norm(offsets, axis=1)):
+            _, _, rows = np.linalg.svd(np.vstack([across, -across]))
+            spread = rows[0] if rows[0] @ across.sum(axis=0) >= 0 else -rows[0]
+            up_hint = spread
     up = _unit(up_hint - (up_hint @ looking) * looking)
     side = np.cross(looking, up)
-    return _unit(side - 0.6 * looking + 0.45 * up), up
+    return _unit(side - 0.9 * looking + 0.3 * up), up
 
 
 def _dashed(A: NDArray[np.float64], B: NDArray[np.float64], dash: float) -> pv.PolyData:
@@ -730,7 +755,8 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
     arrow_length = float(np.linalg.norm(along)) if length is None else float(length)
     if not np.isfinite(arrow_length) or arrow_length <= 0:
         raise ValueError(f"an arrow needs a positive length, got {arrow_length!r}")
-    radius = figure.point_radius
+    # Short arrows get thinner too, so that their heads stay in proportion.
+    radius = min(figure.point_radius, 0.12 * arrow_length)
     tip_length = min(3.0 * radius / arrow_length, 0.45)
     mesh = pv.Arrow(start=origin, direction=unit, scale=arrow_length,
                     tip_length=tip_length, tip_radius=0.9 * radius / arrow_length,
@@ -775,7 +801,7 @@ def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | N
 def add_ray(figure: CourseFigure, origin: ArrayLike, direction: ArrayLike, length: float,
             label: str | None = None, color: str | None = None, *, role: str = "ray",
             name: str | None = None, side: str | None = None,
-            head: bool = True) -> SceneItem:
+            head: bool = True, line_width: float | None = None) -> SceneItem:
     """Draw the ray origin + s·v̂ for 0 ≤ s ≤ ``length``, with an arrowhead at its end.
 
     ``direction`` is normalised (any non-zero length). The label goes beyond the end,
@@ -789,7 +815,8 @@ def add_ray(figure: CourseFigure, origin: ArrayLike, direction: ArrayLike, lengt
     end = start + ray_length * unit
     colour = color or PALETTE[role]
     line = pv.Line(start, end)
-    figure.add_mesh(line, color=colour, line_width=STYLE.line_width)
+    figure.add_mesh(line, color=colour,
+                    line_width=STYLE.line_width if line_width is None else line_width)
     if head:
         head_length = min(2.5 * figure.point_radius, 0.3 * ray_length)
         cone = pv.Cone(center=end - 0.5 * head_length * unit, direction=unit,
@@ -861,7 +888,7 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
 
     foot = numeric.project_point_onto_plane(position, screen)
     looking = _unit(foot - position)
-    size = 3.5 * figure.point_radius
+    size = min(3.5 * figure.point_radius, 0.3 * float(np.linalg.norm(foot - position)))
     pyramid = pv.Cone(center=position + 0.5 * size * looking, direction=-looking, height=size,
                       radius=0.6 * size, resolution=4)
     figure.add_mesh(pyramid, color=PALETTE.camera, smooth_shading=False)
@@ -1050,7 +1077,9 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
     scale = _scene_scale(np.concatenate([np.array([start, eye]), images]
                                         + ([np.array([Q])] if with_segment else [])))
     figure = new_figure(scale)
-    figure.set_view(*_side_view(_unit(numeric.project_point_onto_plane(eye, screen) - eye)))
+    seen = np.array([ray[1] for ray in rays])
+    figure.set_view(*_side_view(_unit(numeric.project_point_onto_plane(eye, screen) - eye),
+                                seen - eye))
     add_camera(figure, eye, screen, images)
 
     directions = [numeric.perspective_ray(ray[1], eye, screen) for ray in rays]
@@ -1062,8 +1091,11 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
         # v̂ and ŵ start together at the camera: their labels go to opposite sides.
         other = directions[1 - index][0] if len(rays) == 2 else None
         add_arrow(figure, eye, direction, hat, role="ray", name=arrow_name,
-                  length=0.2 * scale, away_from=None if other is None else other - direction)
-    image_radius = figure.point_radius
+                  length=min(0.2 * scale, 0.6 * float(a)),
+                  away_from=None if other is None else other - direction)
+    # The images on the screen are small when the screen is near the camera: so are
+    # their glyphs, to keep P₁ and Q₁ apart.
+    image_radius = min(figure.point_radius, 0.04 * float(directions[0][1]))
     if with_segment:
         if float(t) > 0:
             image_radius = min(image_radius, 0.15 * float(t))
@@ -1157,12 +1189,15 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
     for index, extra in enumerate(extra_planes):
         add_plane(figure, extra, scene_middle, scale, name=f"plane {index}", opacity=0.25)
 
-    miss_length = 1.2 * max(float(np.max(np.linalg.norm(target_points - eye, axis=1))),
-                            float(np.max(np.linalg.norm(crossings - eye, axis=1))))
+    # A ray that hits nothing runs on past everything else in the scene.
+    everything = np.concatenate(reach_points
+                                + [eye + nearest[np.isfinite(nearest), None]
+                                   * directions[np.isfinite(nearest)]])
+    miss_length = 1.15 * float(np.max(np.linalg.norm(everything - eye, axis=1)))
     for index, (direction, crossing, distance) in enumerate(zip(directions, crossings, nearest)):
         length = float(distance) if np.isfinite(distance) else miss_length
         add_ray(figure, eye, direction, length, role="ray", name=f"ray {index}",
-                head=not np.isfinite(distance))
+                head=not np.isfinite(distance), line_width=2.0)
         add_point(figure, crossing, None, role="projected", name=f"pixel {index}",
                   radius=0.5 * figure.point_radius)
         if np.isfinite(distance):
@@ -1191,14 +1226,22 @@ def sphere(centre: ArrayLike, r: float) -> CourseFigure:
     Returns
     -------
     CourseFigure
-        Items ``"sphere"`` (geometry (h, k, l, r)), ``"centre"`` and ``"radius"`` (from
-        the centre to the point θ = π/2, φ = −π/4 of
-        :func:`course.numeric.spherical_point`).
+        Items ``"sphere"`` (geometry (h, k, l, r)), ``"centre"``, ``"equator"`` (a curve)
+        and ``"radius"`` (from the centre to a point of the equator, from
+        :func:`course.numeric.spherical_point`, chosen to point to the right in the
+        picture so that r shows at full length).
     """
     centre_point, radius = numeric._as_sphere(centre, r)
     figure = new_figure(2.0 * radius)
-    _add_sphere(figure, centre_point, radius, opacity=0.35)
-    surface_point = numeric.spherical_point(centre_point, radius, np.pi / 2, -np.pi / 4)
+    _add_sphere(figure, centre_point, radius)
+    phis = np.linspace(0.0, 2.0 * np.pi, 97)
+    equator = numeric.spherical_point(centre_point, radius, np.full_like(phis, np.pi / 2), phis)
+    mesh = _polyline(equator)
+    figure.add_mesh(mesh, color=PALETTE.angle, line_width=1.5)
+    figure.record("equator", SceneItem("curve", "angle", None, equator, mesh))
+    to_the_right = np.cross([0.0, 0.0, 1.0], _unit(STYLE.view_direction))
+    phi_right = float(np.arctan2(to_the_right[1], to_the_right[0]))
+    surface_point = numeric.spherical_point(centre_point, radius, np.pi / 2, phi_right)
     add_segment(figure, centre_point, surface_point, "r", role="camera", name="radius",
                 side="above")
     add_point(figure, centre_point, "(h, k, l)", role="centre", name="centre", side="upper left")
@@ -1241,13 +1284,11 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
     add_plane(figure, tangent, point, 1.1 * radius, role="tangent_plane",
               name="tangent plane", opacity=0.3)
     arrow_length = 0.5 * radius
-    add_arrow(figure, point, u_r, "û_r", role="u_r", name="u_r", length=arrow_length,
-              side="upper right")
+    add_arrow(figure, point, u_r, "û_r", role="u_r", name="u_r", length=arrow_length)
     add_arrow(figure, point, u_theta, "û_θ", role="u_theta", name="u_theta",
-              length=arrow_length, side="lower right")
-    add_arrow(figure, point, u_phi, "û_φ", role="u_phi", name="u_phi", length=arrow_length,
-              side="upper right")
-    add_point(figure, point, "P(θ, φ)", role="P", name="P", side="upper left")
+              length=arrow_length)
+    add_arrow(figure, point, u_phi, "û_φ", role="u_phi", name="u_phi", length=arrow_length)
+    add_point(figure, point, "P(θ, φ)", role="P", name="P", away_from=u_r + u_theta + u_phi)
 
     if show_angles:
         _add_angles(figure, centre_point, radius, theta_value, phi_value, point)
@@ -1258,10 +1299,11 @@ def _add_angles(figure: CourseFigure, centre: NDArray[np.float64], radius: float
                 theta: float, phi: float, point: NDArray[np.float64]) -> None:
     """The z and x axes through the centre, the radius to P, and the arcs of θ and φ."""
     axis_length = 1.35 * radius
-    add_segment(figure, centre, centre + axis_length * np.array([0.0, 0.0, 1.0]), "z",
-                role="angle", name="z axis", line_width=1.5, side="above")
-    add_segment(figure, centre, centre + axis_length * np.array([1.0, 0.0, 0.0]), "x",
-                role="angle", name="x axis", line_width=1.5, side="below")
+    for axis, text in ((np.array([0.0, 0.0, 1.0]), "z"), (np.array([1.0, 0.0, 0.0]), "x")):
+        end = centre + axis_length * axis
+        add_segment(figure, centre, end, None, role="angle", name=f"{text} axis",
+                    line_width=1.5)
+        figure.add_label(end, text, away_from=-axis)
     add_segment(figure, centre, point, None, role="angle", name="radius", line_width=1.5,
                 dashed=True)
     equator = numeric.Plane(0.0, 0.0, 1.0, -float(centre[2]))
@@ -1323,9 +1365,10 @@ def ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> Cours
     scale = _scene_scale(np.concatenate([np.array([eye, centre_point + radius,
                                                    centre_point - radius])]
                                         + ([np.array(finite_hits)] if finite_hits else [])))
-    figure = new_figure(scale, (0.35, -1.0, 0.55))
+    figure = new_figure(scale)
+    figure.set_view(*_fan_view(eye, centre_point, directions_in))
     _add_sphere(figure, centre_point, radius)
-    add_point(figure, eye, "E", role="camera", side="upper left")
+    add_point(figure, eye, "E", role="camera", away_from=centre_point - eye)
 
     cases = np.atleast_1d(hit.case)
     t1s = np.atleast_1d(hit.t1)
@@ -1340,13 +1383,13 @@ def ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> Cours
         ray_name = f"ray {suffix}".strip()
         ray_label = f"v̂{suffix}" if suffix else "v̂"
         if case == "none" or not np.isfinite(visible):
-            add_ray(figure, eye, direction, far, ray_label, role="ray", name=ray_name,
-                    side="right")
+            end_t = far
+            add_ray(figure, eye, direction, end_t, None, role="ray", name=ray_name)
         else:
             exit_t = max(float(t2s[index]), visible)
             end_t = max(far, exit_t + 0.5 * radius) if case == "tangent" else visible
-            add_ray(figure, eye, direction, end_t, ray_label, role="ray", name=ray_name,
-                    side="right", head=case == "tangent")
+            add_ray(figure, eye, direction, end_t, None, role="ray", name=ray_name,
+                    head=case == "tangent")
             if case == "two" and float(t2s[index]) > visible:
                 add_segment(figure, P1s[index] if visible == float(t1s[index]) else P2s[index],
                             P2s[index], None, role="unseen", name=f"hidden {suffix}".strip(),
@@ -1355,23 +1398,59 @@ def ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> Cours
         if behind:
             add_segment(figure, eye, eye + min(behind) * direction, None, role="unseen",
                         name=f"behind {suffix}".strip(), dashed=True, line_width=1.5)
+        # The ray's name goes near the eye, on the side away from the sphere's centre.
+        label_at = eye + 0.35 * min(end_t, float(np.linalg.norm(centre_point - eye))) * direction
+        outward = centre_point - label_at
+        figure.add_label(label_at, ray_label, away_from=outward - (outward @ direction) * direction)
         _add_hits(figure, case, float(t1s[index]), float(t2s[index]), visible,
-                  P1s[index], P2s[index], suffix)
+                  P1s[index], P2s[index], suffix, centre_point)
     return figure.frame()
 
 
+def _fan_view(eye: NDArray[np.float64], centre: NDArray[np.float64],
+              directions: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """View direction and up that show the rays from E side by side.
+
+    The view is perpendicular to the plane that best holds the rays and the line from
+    E to the centre (raised 20° so the sphere looks round and solid), with that line
+    running from left to right.
+    """
+    offset = centre - eye
+    axis = _unit(offset) if np.linalg.norm(offset) > 0 else _unit(directions[0])
+    spans = np.vstack([axis, directions])
+    _, singular_values, rows = np.linalg.svd(spans)
+    normal = rows[-1]
+    if len(singular_values) < 2 or singular_values[1] < 1e-6:
+        # All rays along the axis: any plane through it will do.
+        normal = _in_plane_axes(axis)[0]
+    normal = _unit(normal - (normal @ axis) * axis)
+    if normal @ _unit(STYLE.view_direction) < 0:
+        normal = -normal
+    up = np.cross(normal, axis)
+    elevation = np.radians(20.0)
+    return np.cos(elevation) * normal + np.sin(elevation) * up, up
+
+
 def _add_hits(figure: CourseFigure, case: str, t1: float, t2: float, visible: float,
-              P1: NDArray[np.float64], P2: NDArray[np.float64], suffix: str) -> None:
+              P1: NDArray[np.float64], P2: NDArray[np.float64], suffix: str,
+              centre: NDArray[np.float64]) -> None:
     """Draw the hits P1, P2 of one ray; the ones the eye does not see as "unseen"."""
     if case == "none":
         return
     if case == "tangent":
         role = "P" if t1 >= 0 else "unseen"
         text = f"P1{suffix} = P2{suffix}" + ("" if t1 >= 0 else " (behind the eye)")
-        add_point(figure, P1, text, role=role, name=f"P1{suffix}", side="upper left")
+        add_point(figure, P1, text, role=role, name=f"P1{suffix}", away_from=centre - P1)
         return
     for key, t, point, role_seen, side in (("P1", t1, P1, "P", "upper left"),
-                                           ("P2", t2, P2, "Q", "lower right")):
+                                           ("P2", t2, P2, "P", "lower right")):
+        inward = centre - point
+        if key == "P1":
+            # Keep the label of the entry point off the ray that arrives there.
+            along = (P2 - P1) / max(float(np.linalg.norm(P2 - P1)), 1e-300)
+            inward = inward - (inward @ along) * along
+            if np.linalg.norm(inward) < 0.3 * float(np.linalg.norm(centre - point)):
+                inward = None
         text = f"{key}{suffix}"
         if t < 0:
             role, text = "unseen", text + " (behind the eye)"
@@ -1379,4 +1458,5 @@ def _add_hits(figure: CourseFigure, case: str, t1: float, t2: float, visible: fl
             role, text = "unseen", text + " (not visible)"
         else:
             role = role_seen
-        add_point(figure, point, text, role=role, name=f"{key}{suffix}", side=side)
+        add_point(figure, point, text, role=role, name=f"{key}{suffix}", side=side,
+                  away_from=inward)

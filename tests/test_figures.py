@@ -1,0 +1,471 @@
+"""Tests of course.figures: what each scene shows, and how it looks.
+
+Two kinds of test:
+
+* Content: the points, rays and patches a scene records in ``figure.items`` are
+  checked against geometry derived here independently (textbook values in exact
+  fractions, and properties such as "P₁ lies on the plane and P₁ − P is parallel to
+  n"), so that a wrong picture fails even when it looks plausible.
+* Pictures: every scene is rendered off-screen at the fixed window size and compared
+  with ``tests/reference_images/<scene>.png`` by :func:`pyvista.compare_images`
+  (VTK's image difference: the per-pixel colour error above VTK's noise threshold,
+  averaged over the image). Two renders on one machine give identical PNGs (error 0);
+  moving one point of a scene by 2 % of its size gives about 1000. The threshold,
+  :data:`IMAGE_ERROR_THRESHOLD` = 150, leaves room for another Mesa version's rounding
+  of edges and text, and catches any change a reader would see.
+
+A missing reference image fails. To (re)create the references after an intended
+change of a scene, run::
+
+    COURSE_REGENERATE_FIGURES=1 python -m pytest tests/test_figures.py
+
+and look at every PNG in ``tests/reference_images/`` before committing them.
+"""
+
+from __future__ import annotations
+
+import os
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+import pyvista as pv
+
+from course import figures, numeric
+
+REFERENCE_DIR = Path(__file__).parent / "reference_images"
+REGENERATE = os.environ.get("COURSE_REGENERATE_FIGURES") == "1"
+IMAGE_ERROR_THRESHOLD = 150.0
+# Geometry in these scenes is of size ~1–10; float64 rounding stays far below this.
+CLOSE = 1e-9
+
+# Fixed inputs of every scene, by the name of its reference image.
+SCENES = {
+    "point_onto_plane": lambda: figures.point_onto_plane([4.0, 5.0, 6.0], (1, 2, 2, -6)),
+    "point_onto_plane_two_sides": lambda: figures.point_onto_plane(
+        [[1.0, 0.5, 2.0], [-1.0, 1.5, -1.5]], (0, 0, 1, 0)),
+    "segment_onto_plane": lambda: figures.segment_onto_plane(
+        [0.0, 0.0, 2.0], [3.0, 0.0, 4.0], 5.0, (0, 0, 1, 0)),
+    "perspective_segment": lambda: figures.perspective(
+        [1.0, 0.5, 4.0], [1.0, 0.0, 0.0], 2.0, [0.0, 0.0, 0.0], (0, 0, 1, -1)),
+    "perspective_point": lambda: figures.perspective(
+        [1.0, 0.5, 4.0], None, None, [0.0, 0.0, 0.0], (0, 0, 1, -1)),
+    "camera_screen_rays": lambda: figures.camera_screen_rays(
+        [0.0, 0.0, 0.0], (0, 0, 1, -1),
+        [[x, y, 1.0] for y in (-0.25, 0.0, 0.25) for x in (-0.3, 0.0, 0.3)],
+        spheres=[([0.0, 0.0, 4.0], 1.0)], planes=[(0, 1, 0, 1.2)]),
+    "sphere": lambda: figures.sphere([1.0, 2.0, 3.0], 2.0),
+    "sphere_basis": lambda: figures.sphere_basis([0.0, 0.0, 0.0], 1.0, 0.9, 0.7),
+    "ray_sphere": lambda: figures.ray_sphere([0.0, 0.0, -5.0], [0.0, 0.0, 1.0],
+                                             [0.0, 0.0, 0.0], 1.0),
+    "ray_sphere_cases": lambda: figures.ray_sphere(
+        [0.0, -4.0, 0.0],
+        [[0.0, 1.0, 0.1], [0.0, 15 ** 0.5, 1.0], [0.0, 1.0, 0.6]],
+        [0.0, 0.0, 0.0], 1.0),
+}
+
+
+@pytest.fixture(scope="module")
+def scene():
+    """Build each scene once per module (rendering is the slow part); close them after."""
+    built: dict[str, figures.CourseFigure] = {}
+
+    def get(name: str) -> figures.CourseFigure:
+        if name not in built:
+            built[name] = SCENES[name]()
+        return built[name]
+
+    yield get
+    for figure in built.values():
+        figure.close()
+
+
+def point(figure, name):
+    item = figure.items[name]
+    assert item.kind == "point"
+    return item.geometry
+
+
+def on_plane(X, plane):
+    A, B, C, D = plane
+    return abs(A * X[0] + B * X[1] + C * X[2] + D) / np.linalg.norm([A, B, C]) < CLOSE
+
+
+def parallel(a, b):
+    return np.linalg.norm(np.cross(a, b)) < CLOSE * max(1.0, np.linalg.norm(a) * np.linalg.norm(b))
+
+
+# --------------------------------------------------------------------------------------
+# Pictures
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_scene_matches_reference_image(scene, name, tmp_path):
+    reference = REFERENCE_DIR / f"{name}.png"
+    if REGENERATE:
+        REFERENCE_DIR.mkdir(exist_ok=True)
+        scene(name).screenshot(str(reference))
+        return
+    assert reference.is_file(), (
+        f"no reference image {reference.name}; create it with COURSE_REGENERATE_FIGURES=1 "
+        "(see the module docstring) and look at it before committing"
+    )
+    image = scene(name).screenshot(str(tmp_path / f"{name}.png"), return_img=True)
+    assert image.shape[:2] == (figures.STYLE.window_size[1], figures.STYLE.window_size[0])
+    error = pv.compare_images(str(tmp_path / f"{name}.png"), str(reference))
+    assert error < IMAGE_ERROR_THRESHOLD, f"{name}: image error {error:.0f} vs the reference"
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_no_label_is_cut_off(scene, name):
+    boxes = scene(name).label_boxes()
+    assert boxes, "every scene labels something"
+    for text, (x0, x1, y0, y1) in boxes.items():
+        assert -1 <= x0 < x1 <= 1 and -1 <= y0 < y1 <= 1, f"label {text!r} leaves the picture"
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_window_size_and_background_are_fixed(scene, name):
+    figure = scene(name)
+    assert tuple(figure.window_size) == figures.STYLE.window_size
+    assert figure.background_color == pv.Color(figures.PALETTE.background)
+
+
+# --------------------------------------------------------------------------------------
+# Projection of a point onto a plane
+# --------------------------------------------------------------------------------------
+
+
+def test_point_onto_plane_shows_the_foot_of_the_perpendicular(scene):
+    figure = scene("point_onto_plane")
+    # Textbook: P = (4, 5, 6), plane x + 2y + 2z − 6 = 0: n·P + D = 20, n·n = 9, so
+    # P₁ = P − (20/9)(1, 2, 2), in exact fractions.
+    expected = [Fraction(4) - Fraction(20, 9), Fraction(5) - Fraction(40, 9),
+                Fraction(6) - Fraction(40, 9)]
+    P1 = point(figure, "P1")
+    np.testing.assert_allclose(P1, [float(c) for c in expected], atol=CLOSE)
+    assert on_plane(P1, (1, 2, 2, -6))
+    assert figure.items["P1"].label == "P₁"
+    assert figure.items["P1"].role == "projected"
+
+
+def test_point_onto_plane_foot_is_numerics_p1(scene):
+    figure = scene("point_onto_plane")
+    np.testing.assert_array_equal(
+        point(figure, "P1"), numeric.project_point_onto_plane([4.0, 5.0, 6.0], (1, 2, 2, -6)))
+
+
+def test_perpendicular_ray_runs_from_p_along_the_normal_to_p1(scene):
+    figure = scene("point_onto_plane")
+    P, P1 = point(figure, "P"), point(figure, "P1")
+    start, end = figure.items["ray P"].geometry
+    np.testing.assert_allclose(start, P, atol=CLOSE)
+    np.testing.assert_allclose(end, P1, atol=CLOSE)
+    assert parallel(P1 - P, [1, 2, 2])
+    arrow_start, arrow_tip = figure.items["v P"].geometry
+    np.testing.assert_allclose(arrow_start, P, atol=CLOSE)
+    assert (arrow_tip - arrow_start) @ (P1 - P) > 0, "v̂ points from P towards the plane"
+
+
+def test_normal_arrow_stands_on_the_plane_along_n(scene):
+    figure = scene("point_onto_plane")
+    foot, tip = figure.items["n"].geometry
+    assert on_plane(foot, (1, 2, 2, -6))
+    assert parallel(tip - foot, [1, 2, 2]) and (tip - foot) @ [1, 2, 2] > 0
+
+
+def test_sign_rule_flips_v_for_points_on_either_side(scene):
+    figure = scene("point_onto_plane_two_sides")
+    above = figure.items["v P"].geometry
+    below = figure.items["v P'"].geometry
+    direction_above = above[1] - above[0]
+    direction_below = below[1] - below[0]
+    assert direction_above[2] < 0 < direction_below[2]
+    assert parallel(direction_above, direction_below)
+    # Textbook: the feet on z = 0 keep x and y.
+    np.testing.assert_allclose(point(figure, "P1"), [1.0, 0.5, 0.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "P'1"), [-1.0, 1.5, 0.0], atol=CLOSE)
+    assert figure.items["P'1"].label == "P′₁"
+
+
+def test_plane_patch_points_satisfy_the_plane_equation():
+    plane = (1.0, -2.0, 0.5, 3.0)
+    patch = figures.plane_patch(plane, center=[4.0, 1.0, -2.0], size=3.0)
+    assert patch.n_points == 4 and patch.n_cells == 1
+    for corner in patch.points:
+        assert on_plane(np.asarray(corner, dtype=float), plane)
+    corners = np.asarray(patch.points, dtype=float)
+    sides = np.linalg.norm(np.roll(corners, -1, axis=0) - corners, axis=1)
+    np.testing.assert_allclose(sides, 3.0, rtol=1e-6)  # a square of side 3 (float32 points)
+    centre = corners.mean(axis=0)
+    assert parallel(centre - np.array([4.0, 1.0, -2.0]), plane[:3]), (
+        "the patch is centred at the projection of its center")
+
+
+def test_plane_patch_without_center_is_centred_nearest_the_origin():
+    patch = figures.plane_patch((0, 0, 2, -4), size=2.0)
+    np.testing.assert_allclose(np.asarray(patch.points).mean(axis=0), [0, 0, 2], atol=1e-6)
+
+
+def test_plane_in_scene_lies_on_the_plane(scene):
+    figure = scene("point_onto_plane")
+    for corner in figure.items["plane"].geometry:
+        assert on_plane(corner, (1, 2, 2, -6))
+
+
+# --------------------------------------------------------------------------------------
+# Projection of a segment onto a plane
+# --------------------------------------------------------------------------------------
+
+
+def test_segment_onto_plane_shows_t_of_the_textbook(scene):
+    figure = scene("segment_onto_plane")
+    # û = (3, 0, 4)/5, l = 5: Q = P + (3, 0, 4); onto z = 0 the image has length
+    # t = l·√(1 − (û·n̂)²) = 5·√(1 − 16/25) = 3.
+    np.testing.assert_allclose(point(figure, "Q"), [3.0, 0.0, 6.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "P1"), [0.0, 0.0, 0.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "Q1"), [3.0, 0.0, 0.0], atol=CLOSE)
+    P1Q1 = figure.items["P1Q1"]
+    assert P1Q1.label == "t"
+    assert np.linalg.norm(P1Q1.geometry[1] - P1Q1.geometry[0]) == pytest.approx(3.0)
+    assert figure.items["PQ"].label == "l"
+
+
+def test_segment_rays_are_perpendicular_to_the_plane(scene):
+    figure = scene("segment_onto_plane")
+    for key in ("P", "Q"):
+        start, end = figure.items[f"ray {key}"].geometry
+        np.testing.assert_allclose(start, point(figure, key), atol=CLOSE)
+        np.testing.assert_allclose(end, point(figure, key + "1"), atol=CLOSE)
+        assert parallel(end - start, [0, 0, 1])
+    u_start, u_tip = figure.items["u"].geometry
+    assert parallel(u_tip - u_start, [3, 0, 4]) and (u_tip - u_start) @ [3, 0, 4] > 0
+
+
+# --------------------------------------------------------------------------------------
+# Perspective projection
+# --------------------------------------------------------------------------------------
+
+
+def test_perspective_images_of_the_textbook(scene):
+    figure = scene("perspective_segment")
+    # Camera at the origin, screen z = 1: X₁ = X / X_z. P = (1, 1/2, 4), Q = (3, 1/2, 4).
+    np.testing.assert_allclose(point(figure, "P1"), [0.25, 0.125, 1.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "Q1"), [0.75, 0.125, 1.0], atol=CLOSE)
+    P1Q1 = figure.items["P1Q1"].geometry
+    assert np.linalg.norm(P1Q1[1] - P1Q1[0]) == pytest.approx(0.5)
+
+
+def test_ray_through_p_passes_through_p1(scene):
+    figure = scene("perspective_segment")
+    camera = figure.items["camera"].geometry
+    np.testing.assert_allclose(camera, [0, 0, 0])
+    for key in ("P", "Q"):
+        start, end = figure.items[f"ray {key}"].geometry
+        np.testing.assert_allclose(start, camera, atol=CLOSE)
+        for X in (point(figure, key), point(figure, key + "1")):
+            along = X - start
+            assert parallel(along, end - start) and along @ (end - start) > 0
+            assert np.linalg.norm(along) <= np.linalg.norm(end - start) + CLOSE
+
+
+def test_screen_rectangle_lies_on_the_screen_and_holds_the_images(scene):
+    for name in ("perspective_segment", "perspective_point", "camera_screen_rays"):
+        figure = scene(name)
+        corners = figure.items["screen"].geometry
+        assert corners.shape == (4, 3)
+        for corner in corners:
+            assert on_plane(corner, (0, 0, 1, -1))
+        images = [item.geometry for key, item in figure.items.items()
+                  if item.kind == "point" and (key in ("P1", "Q1") or key.startswith("pixel"))]
+        assert images
+        low, high = corners[:, :2].min(axis=0), corners[:, :2].max(axis=0)
+        for image in images:
+            assert np.all(low < image[:2]) and np.all(image[:2] < high)
+
+
+def test_perspective_without_segment_shows_only_p(scene):
+    figure = scene("perspective_point")
+    assert {"P", "P1", "ray P", "v"} <= set(figure.items)
+    assert not {"Q", "Q1", "PQ", "P1Q1", "w"} & set(figure.items)
+
+
+def test_camera_screen_rays_stop_at_what_they_hit(scene):
+    figure = scene("camera_screen_rays")
+    hits = {key: item.geometry for key, item in figure.items.items() if key.startswith("hit")}
+    # Which rays hit, derived here: the line s·d meets the sphere when the centre is
+    # within r of it (|c × d|/|d| ≤ r), and the floor y = −1.2 when d_y < 0.
+    expected = set()
+    for key, item in figure.items.items():
+        if key.startswith("pixel"):
+            d = item.geometry
+            near_sphere = np.linalg.norm(np.cross([0, 0, 4], d)) / np.linalg.norm(d) <= 1.0
+            if near_sphere or d[1] < 0:
+                expected.add(f"hit {key.split()[1]}")
+    assert set(hits) == expected and len(expected) >= 5
+    for key, X in hits.items():
+        on_sphere = abs(np.linalg.norm(X - [0, 0, 4]) - 1.0) < 1e-9
+        on_floor = abs(X[1] + 1.2) < 1e-9
+        assert on_sphere or on_floor, key
+    # The central pixel's ray runs along z into the sphere's front at z = 3.
+    centre_key = next(key for key, item in figure.items.items()
+                      if key.startswith("pixel") and np.allclose(item.geometry, [0, 0, 1]))
+    index = centre_key.split()[1]
+    np.testing.assert_allclose(hits[f"hit {index}"], [0, 0, 3], atol=CLOSE)
+
+
+# --------------------------------------------------------------------------------------
+# Spheres
+# --------------------------------------------------------------------------------------
+
+
+def test_sphere_scene_shows_centre_and_radius(scene):
+    figure = scene("sphere")
+    np.testing.assert_allclose(point(figure, "centre"), [1, 2, 3])
+    start, end = figure.items["radius"].geometry
+    assert figure.items["radius"].label == "r"
+    np.testing.assert_allclose(start, [1, 2, 3])
+    assert np.linalg.norm(end - start) == pytest.approx(2.0)
+    np.testing.assert_allclose(figure.items["sphere"].geometry, [1, 2, 3, 2])
+
+
+def test_sphere_basis_frame_at_p(scene):
+    figure = scene("sphere_basis")
+    theta, phi = 0.9, 0.7
+    P = point(figure, "P")
+    np.testing.assert_allclose(
+        P, [np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], atol=CLOSE)
+    frame = {}
+    for key in ("u_r", "u_theta", "u_phi"):
+        start, tip = figure.items[key].geometry
+        np.testing.assert_allclose(start, P, atol=CLOSE)
+        frame[key] = (tip - start) / np.linalg.norm(tip - start)
+    np.testing.assert_allclose(frame["u_r"], P, atol=CLOSE)  # outward normal of the unit sphere
+    gram = np.array([[a @ b for b in frame.values()] for a in frame.values()])
+    np.testing.assert_allclose(gram, np.eye(3), atol=CLOSE)
+    # Right-handed: û_r × û_θ = û_φ.
+    np.testing.assert_allclose(np.cross(frame["u_r"], frame["u_theta"]), frame["u_phi"],
+                               atol=CLOSE)
+    for corner in figure.items["tangent plane"].geometry:
+        assert abs((corner - P) @ frame["u_r"]) < CLOSE
+
+
+def test_sphere_basis_angles_are_drawn_from_the_axes(scene):
+    figure = scene("sphere_basis")
+    theta_arc = figure.items["theta"].geometry
+    phi_arc = figure.items["phi"].geometry
+    z_hat = np.array([0.0, 0.0, 1.0])
+    x_hat = np.array([1.0, 0.0, 0.0])
+    np.testing.assert_allclose(theta_arc[0] / np.linalg.norm(theta_arc[0]), z_hat, atol=CLOSE)
+    np.testing.assert_allclose(phi_arc[0] / np.linalg.norm(phi_arc[0]), x_hat, atol=CLOSE)
+    end = theta_arc[-1] / np.linalg.norm(theta_arc[-1])
+    assert np.arccos(end @ z_hat) == pytest.approx(0.9)
+    assert np.arctan2(phi_arc[-1][1], phi_arc[-1][0]) == pytest.approx(0.7)
+
+
+def test_ray_sphere_draws_the_unseen_p2_in_the_unseen_style(scene):
+    figure = scene("ray_sphere")
+    # Textbook: E = (0, 0, −5) looking along +z at the unit sphere: t = 4 and t = 6,
+    # so P1 = (0, 0, −1) and P2 = (0, 0, 1).
+    P1, P2 = figure.items["P1"], figure.items["P2"]
+    np.testing.assert_allclose(P1.geometry, [0, 0, -1], atol=CLOSE)
+    np.testing.assert_allclose(P2.geometry, [0, 0, 1], atol=CLOSE)
+    assert P1.role == "P" and P1.label == "P1"
+    assert P2.role == "unseen" and "not visible" in P2.label
+    start, end = figure.items["ray"].geometry
+    np.testing.assert_allclose(end, P1.geometry, atol=CLOSE)  # it stops where the eye sees
+    hidden = figure.items["hidden"]
+    assert hidden.role == "unseen"
+    np.testing.assert_allclose(hidden.geometry, [P1.geometry, P2.geometry], atol=CLOSE)
+
+
+def test_ray_sphere_tangent_and_miss(scene):
+    figure = scene("ray_sphere_cases")
+    # Ray a: two hits; ray b grazes the unit sphere (sin α = r/|E| = 1/4); ray c misses.
+    assert figure.items["P1a"].role == "P" and figure.items["P2a"].role == "unseen"
+    tangent = figure.items["P1b"]
+    assert "P2b" not in figure.items and tangent.label == "P1b = P2b"
+    assert np.linalg.norm(tangent.geometry) == pytest.approx(1.0)
+    # At the point of tangency the radius is perpendicular to the ray from E.
+    assert (tangent.geometry - [0, -4, 0]) @ tangent.geometry == pytest.approx(0.0, abs=1e-9)
+    assert "P1c" not in figure.items and "P2c" not in figure.items
+    start, end = figure.items["ray c"].geometry
+    assert np.linalg.norm(end - start) > 4.0, "a missing ray runs on past the sphere"
+
+
+def test_ray_sphere_from_inside_marks_p1_behind_the_eye():
+    figure = figures.ray_sphere([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], 2.0)
+    try:
+        assert figure.items["P1"].role == "unseen" and "behind" in figure.items["P1"].label
+        np.testing.assert_allclose(figure.items["P1"].geometry, [-2, 0, 0], atol=CLOSE)
+        assert figure.items["P2"].role == "P"
+        np.testing.assert_allclose(figure.items["P2"].geometry, [2, 0, 0], atol=CLOSE)
+    finally:
+        figure.close()
+
+
+# --------------------------------------------------------------------------------------
+# Input checks and set-up
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (lambda: figures.point_onto_plane([1.0, 2.0], (0, 0, 1, 0)), "3 coordinates"),
+        (lambda: figures.point_onto_plane([1.0, 2.0, 3.0], (0, 0, 0, 1)), "not a plane"),
+        (lambda: figures.plane_patch((0, 0, 1, 0), size=-1.0), "positive"),
+        (lambda: figures.perspective([1.0, 1.0, 2.0], None, None, [0, 0, 1], (0, 0, 1, -1)),
+         "camera lies on its screen"),
+        (lambda: figures.perspective([0.0, 0.0, -2.0], None, None, [0, 0, 0], (0, 0, 1, -1)),
+         "behind the camera"),
+        (lambda: figures.segment_onto_plane([0, 0, 1], [0, 0, 0], 1.0, (0, 0, 1, 0)),
+         "zero vector"),
+        (lambda: figures.sphere([0, 0, 0], -1.0), "radius"),
+        (lambda: figures.ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 0.0), "radius"),
+        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
+                                            spheres=[([0, 0, 4],)]), "pair"),
+    ],
+    ids=["P-2d", "zero-normal", "patch-size", "camera-on-screen", "behind-camera",
+         "zero-u", "negative-r", "zero-r", "sphere-not-pair"],
+)
+def test_bad_input_raises_value_error(build, message):
+    with pytest.raises(ValueError, match=message):
+        build()
+
+
+def test_point_labels_must_match_the_points():
+    with pytest.raises(ValueError, match="labels"):
+        figures.point_onto_plane([[0, 0, 1], [0, 0, 2]], (0, 0, 1, 0), labels=["P"])
+
+
+def test_use_backend_takes_the_environment_default(monkeypatch):
+    try:
+        monkeypatch.setenv("COURSE_FIGURES_BACKEND", "static")
+        assert figures.use_backend() == "static"
+        assert pv.global_theme.jupyter_backend == "static"
+        monkeypatch.delenv("COURSE_FIGURES_BACKEND")
+        assert figures.use_backend() == "static"
+    finally:
+        figures.use_backend("static")
+
+
+def test_building_blocks_compose_a_figure():
+    figure = figures.new_figure(scale=4.0)
+    try:
+        figures.add_plane(figure, (0, 0, 1, 0))
+        figures.add_point(figure, [1.0, 2.0, 3.0], "P")
+        figures.add_arrow(figure, [0, 0, 0], [0, 0, 1], "n̂", role="normal", name="n")
+        figures.add_ray(figure, [0, 0, 3], [1, 0, -1], 2.0, "v̂", name="v")
+        figures.add_segment(figure, [0, 0, 0], [1, 1, 0], "t", role="projected", name="t")
+        with pytest.raises(ValueError, match="already has an item"):
+            figures.add_point(figure, [0, 0, 0], "P")
+        start, end = figure.items["v"].geometry
+        assert np.linalg.norm(end - start) == pytest.approx(2.0)
+        image = figure.screenshot(return_img=True)
+        assert image.shape == (600, 800, 3)
+        assert set(figure.label_boxes()) == {"P", "n̂", "v̂", "t"}
+    finally:
+        figure.close()
