@@ -286,14 +286,17 @@ def run_course(scene, width, height, repeats):
     }
     # Interleaved and the best of several: on a shared machine other work slows single runs.
     best = {name: math.inf for name in runs}
+    cpu = {name: math.inf for name in runs}
     for _ in range(repeats):
         for name, function in runs.items():
-            best[name] = min(best[name], best_time(function, 3 if name == "small" else 1))
+            start_cpu = time.process_time()
+            best[name] = min(best[name], best_time(function, 1))
+            cpu[name] = min(cpu[name], time.process_time() - start_cpu)
     tracemalloc.start()
     image = rt.render(scene, width, height)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    return dict(best, peak=peak, image=image)
+    return dict(best, cpu=cpu, peak=peak, image=image)
 
 
 def run_python(scene, width, height, sample, image):
@@ -492,9 +495,12 @@ def main(argv: list[str] | None = None) -> int:
               f"{full / ours['full']:9.3g}  {error:32s} {how}")
     print()
     print(f"course.raytrace {width}×{height}: primary rays (trace: hits, points, normals) "
-          f"{ours['trace']:.3f} s; full render {ours['full']:.3f} s (goal ≤ 2 s at 1920×1080); "
-          f"2 threads {ours['two_threads']:.3f} s")
-    print(f"course.raytrace 640×360 full render: {ours['small']:.3f} s (goal ≤ 0.1 s)")
+          f"{ours['trace']:.3f} s; full render {ours['full']:.3f} s (goal ≤ 2 s at 1920×1080), "
+          f"CPU time {ours['cpu']['full']:.3f} s; 2 threads {ours['two_threads']:.3f} s")
+    print(f"course.raytrace 640×360 full render: {ours['small']:.3f} s (goal ≤ 0.1 s), "
+          f"CPU time {ours['cpu']['small']:.3f} s")
+    print("(times are the best of several runs; wall-clock times grow when other work shares "
+          "the cores, CPU times much less)")
     print(f"course.raytrace peak memory during a {width}×{height} render (tracemalloc): "
           f"{ours['peak'] / 1e6:.0f} MB (goal ≤ 2 GB); the image alone is "
           f"{ours['image'].nbytes / 1e6:.0f} MB")
