@@ -45,6 +45,7 @@ __all__ = [
     "SliderSpec",
     "Explorer",
     "backend",
+    "skip_vtk_wasm",
     "explore_point_onto_plane",
     "explore_perspective",
     "explore_ray_sphere",
@@ -61,6 +62,21 @@ _KNOWN_BACKENDS = ("static", "html", *LIVE_BACKENDS)
 WINDOW_SIZE = (640, 480)
 #: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
 MULTI_SAMPLES = 0
+
+def skip_vtk_wasm() -> None:
+    """Keep trame from downloading VTK's WebAssembly build when its server starts.
+
+    trame-pyvista's server start loads trame-vtklocal when it is installed, and that
+    fetches VTK's WebAssembly files from the internet; without a network it leaves
+    an error in the output. The views used here (server-rendered images, vtk.js for
+    ``"client"`` and for exported HTML) do not use WebAssembly, so the module is
+    marked as absent, which trame-pyvista treats as "not installed".
+    """
+    import sys
+
+    if "trame.widgets.vtklocal" not in sys.modules:
+        sys.modules["trame.widgets.vtklocal"] = None
+
 
 def _colours() -> dict[str, str]:
     """The workbook's palette (course.figures), by what the explorers draw."""
@@ -331,6 +347,7 @@ class Explorer:
                 f"the {self.backend!r} backend needs trame-pyvista: "
                 "pip install 'pyvista[jupyter]', or use the 'static' backend"
             ) from None
+        skip_vtk_wasm()
         # One off-screen render first, so that the viewer opens on a finished picture.
         self.plotter.screenshot(return_img=True)
         shown = show_trame(self.plotter, mode=self.backend)
@@ -437,6 +454,9 @@ class Explorer:
         # The widget's own text is a long repr of every child; a reader (and nbval)
         # is better served by one stable line.
         bundle["text/plain"] = f"<{self.title}: sliders {', '.join(self.sliders)}>"
+        # A picture for where no kernel runs the sliders: an HTML handout, a
+        # notebook viewer. JupyterLab with a kernel shows the live widget instead.
+        bundle["image/png"] = self.png()
         return bundle
 
     def __repr__(self) -> str:

@@ -1,0 +1,262 @@
+"""Build the course page's files: interactive figures and HTML handouts.
+
+One command builds everything into a folder::
+
+    .venv/bin/python -m course.export site/
+
+and writes
+
+* ``site/figures/NN_name.html``: the key scene of notebook ``NN_name`` as one
+  self-contained HTML file (vtk.js and the scene inlined, no network needed) that
+  students open from disk and rotate with the mouse;
+* ``site/handouts/NN_name.html``: the notebook with its stored outputs and figures,
+  converted by nbconvert;
+* ``site/index.html``: a page linking both for every notebook.
+
+Which scene is a notebook's key scene: the notebook's metadata can name one of
+:data:`SCENES` (``"course": {"key_scene": "ray_sphere"}``); otherwise the first
+scene whose words all occur in the notebook's file name is taken
+(``03_perspective_projection`` → ``perspective``). A notebook without a key scene
+gets a handout only.
+
+The handouts show the outputs stored in the notebooks, which the tests keep equal
+to a fresh run; they are not executed again here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import html
+import json
+import os
+import re
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+__all__ = ["KeyScene", "SCENES", "key_scene_for", "export_scene", "export_handout",
+           "build_site", "main"]
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class KeyScene:
+    """A scene worth rotating, built with the lecture's example numbers.
+
+    Attributes
+    ----------
+    words : tuple of str
+        A notebook whose file name contains all of them has this key scene.
+    title : str
+        The page title of the exported figure.
+    build : callable
+        Returns the pyvista Plotter of the scene.
+    """
+
+    words: tuple[str, ...]
+    title: str
+    build: Callable[[], object]
+
+
+def _point_onto_plane():
+    from course import figures
+
+    return figures.point_onto_plane([1.0, 2.0, 3.0], (1.0, 1.0, 2.0, -2.0))
+
+
+def _segment_onto_plane():
+    from course import figures
+
+    return figures.segment_onto_plane([1.0, 0.5, 2.0], [1.0, 1.0, 1.0], 2.0, (0.0, 0.0, 1.0, 0.0))
+
+
+def _perspective():
+    from course import figures
+
+    return figures.perspective([0.5, 0.0, -2.0], [1.0, 0.5, -1.0], 2.0, [0.0, 0.0, 4.0],
+                               (0.0, 0.0, 1.0, 0.0))
+
+
+def _sphere_basis():
+    from course import figures
+
+    return figures.sphere_basis([0.0, 0.0, 0.0], 1.0, 0.9, 0.6)
+
+
+def _ray_sphere():
+    from course import figures
+
+    return figures.ray_sphere([0.0, -5.0, 0.5], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], 1.5)
+
+
+def _explorer_scene():
+    from course import interactive
+
+    return interactive.explore_ray_sphere(backend="static").plotter
+
+
+#: The key scenes by name, in the order file names are matched against them.
+SCENES: dict[str, KeyScene] = {
+    "point_onto_plane": KeyScene(("point", "plane"), "A point projected onto a plane",
+                                 _point_onto_plane),
+    "segment_onto_plane": KeyScene(("segment",), "A segment projected onto a plane",
+                                   _segment_onto_plane),
+    "perspective": KeyScene(("perspective",), "Perspective: a segment seen from a camera",
+                            _perspective),
+    "sphere_basis": KeyScene(("spher",), "The sphere and its basis û_r, û_θ, û_φ",
+                             _sphere_basis),
+    "ray_sphere": KeyScene(("ray", "sphere"), "A ray meets a sphere", _ray_sphere),
+    "lecture_hall": KeyScene(("lecture", "hall"), "A ray aimed at a sphere (explorer)",
+                             _explorer_scene),
+}
+
+
+def key_scene_for(notebook_path: Path, metadata: dict | None = None) -> str | None:
+    """The name in :data:`SCENES` of a notebook's key scene, or None.
+
+    Examples
+    --------
+    >>> key_scene_for(Path("03_perspective_projection.ipynb"))
+    'perspective'
+    >>> key_scene_for(Path("05_ray_meets_sphere.ipynb"))
+    'ray_sphere'
+    >>> key_scene_for(Path("00_welcome.ipynb")) is None
+    True
+    >>> key_scene_for(Path("00_welcome.ipynb"), {"course": {"key_scene": "sphere_basis"}})
+    'sphere_basis'
+    """
+    named = ((metadata or {}).get("course") or {}).get("key_scene")
+    if named is not None:
+        if named not in SCENES:
+            raise ValueError(f"{notebook_path.name}: key_scene {named!r} is not one of "
+                             f"{', '.join(SCENES)}")
+        return named
+    stem = notebook_path.stem.lower()
+    # The most specific match wins: "ray" + "sphere" before "spher".
+    matches = [name for name, scene in SCENES.items() if all(w in stem for w in scene.words)]
+    if not matches:
+        return None
+    return max(matches, key=lambda name: sum(len(w) for w in SCENES[name].words))
+
+
+def export_scene(plotter, path: Path, title: str) -> Path:
+    """Write the plotter's scene as one self-contained vtk.js HTML file.
+
+    The labels of a figure are drawn by VTK on the picture, not in the scene, so the
+    exported file carries the title as its page title and a line of text instead.
+    """
+    from course.interactive import skip_vtk_wasm
+
+    skip_vtk_wasm()
+    plotter.render()
+    page = plotter.trame.export_html(filename=None).read()
+    page = re.sub(r"<title>.*?</title>", f"<title>{html.escape(title)}</title>", page, count=1)
+    # The viewer empties the page's body when it loads, so the caption is added after.
+    text = json.dumps(f"{title}: drag to rotate, scroll to zoom")
+    caption = (
+        "<script>window.addEventListener('load', () => setTimeout(() => {"
+        "const caption = document.createElement('div');"
+        "caption.className = 'course-caption';"
+        "caption.style.cssText = 'position:fixed;top:8px;left:12px;z-index:1000;"
+        "font:16px sans-serif;pointer-events:none';"
+        f"caption.textContent = {text};"
+        "document.body.appendChild(caption);"
+        "}, 0));</script>"
+    )
+    page = page.replace("</body>", caption + "</body>", 1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(page, encoding="utf-8")
+    return path
+
+
+def export_handout(notebook_path: Path, path: Path) -> Path:
+    """Convert a notebook with its stored outputs to a standalone HTML page."""
+    import nbformat
+    from nbconvert import HTMLExporter
+
+    notebook = nbformat.read(notebook_path, as_version=4)
+    exporter = HTMLExporter(template_name="lab")
+    body, _ = exporter.from_notebook_node(notebook)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(body, encoding="utf-8")
+    return path
+
+
+def _index_page(rows: list[tuple[str, str | None, str]]) -> str:
+    items = []
+    for stem, figure, handout in rows:
+        links = [f"<a href='{html.escape(handout)}'>handout</a>"]
+        if figure:
+            links.append(f"<a href='{html.escape(figure)}'>interactive figure</a>")
+        items.append(f"<li><b>{html.escape(stem)}</b>: {' · '.join(links)}</li>")
+    return ("<!DOCTYPE html><html><head><meta charset='utf-8'>"
+            "<title>Primitives and projections in 3D</title></head><body>"
+            "<h1>Primitives and projections in 3D</h1>"
+            "<p>Handouts of the notebooks and their key scenes; the figures open from "
+            "disk without a network: drag to rotate, scroll to zoom.</p>"
+            f"<ul>{''.join(items)}</ul></body></html>")
+
+
+def build_site(out_dir: Path, notebooks_dir: Path = ROOT / "notebooks", *,
+               figures: bool = True, handouts: bool = True, log=print) -> list[Path]:
+    """Export every notebook of ``notebooks_dir`` (not its sub-folders) into ``out_dir``.
+
+    Returns
+    -------
+    list of Path
+        Every file written, the index last.
+    """
+    import nbformat
+
+    notebooks = sorted(p for p in notebooks_dir.glob("*.ipynb"))
+    if not notebooks:
+        raise ValueError(f"no notebooks (*.ipynb) in {notebooks_dir}")
+    written: list[Path] = []
+    rows = []
+    for notebook_path in notebooks:
+        stem = notebook_path.stem
+        figure_link = None
+        if figures:
+            metadata = nbformat.read(notebook_path, as_version=4).metadata
+            name = key_scene_for(notebook_path, metadata)
+            if name is not None:
+                scene = SCENES[name]
+                plotter = scene.build()
+                target = out_dir / "figures" / f"{stem}.html"
+                written.append(export_scene(plotter, target, scene.title))
+                plotter.close()
+                figure_link = f"figures/{stem}.html"
+                log(f"figure   {target}  ({name})")
+        if handouts:
+            target = out_dir / "handouts" / f"{stem}.html"
+            written.append(export_handout(notebook_path, target))
+            log(f"handout  {target}")
+        rows.append((stem, figure_link, f"handouts/{stem}.html"))
+    index = out_dir / "index.html"
+    index.write_text(_index_page(rows), encoding="utf-8")
+    written.append(index)
+    log(f"index    {index}")
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m course.export",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("out_dir", type=Path, help="folder to write into, e.g. site/")
+    parser.add_argument("--notebooks", type=Path, default=ROOT / "notebooks",
+                        help="folder of the notebooks (default: the workbook's)")
+    parser.add_argument("--no-figures", action="store_true", help="handouts only")
+    parser.add_argument("--no-handouts", action="store_true", help="figures only")
+    args = parser.parse_args(argv)
+    build_site(args.out_dir, args.notebooks, figures=not args.no_figures,
+               handouts=not args.no_handouts)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,118 @@
+"""Tests of course.export: standalone interactive figures and HTML handouts.
+
+The browser test (tests/test_browser.py) opens an exported figure in Chromium; these
+tests check the files themselves: what is in them, what they link to, what they omit.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import re
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from course import export
+
+pytest.importorskip("trame_pyvista")
+pytest.importorskip("nbconvert")
+
+
+def _tiny_png() -> str:
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.new("RGB", (4, 3), (200, 30, 30)).save(buffer, format="png")
+    return base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+def _write_notebook(path: Path, heading: str, with_picture: bool = False, metadata=None) -> None:
+    notebook = nbformat.v4.new_notebook()
+    notebook.cells.append(nbformat.v4.new_markdown_cell(f"# {heading}\n\nSome prose."))
+    code = nbformat.v4.new_code_cell("1 + 1", execution_count=1)
+    code.outputs = [nbformat.v4.new_output("execute_result", {"text/plain": "2"},
+                                           execution_count=1)]
+    if with_picture:
+        code.outputs.append(nbformat.v4.new_output("display_data", {"image/png": _tiny_png(),
+                                                                     "text/plain": "<picture>"}))
+    notebook.cells.append(code)
+    notebook.metadata.update(metadata or {})
+    nbformat.write(notebook, path)
+
+
+@pytest.mark.parametrize("stem, expected", [
+    ("01_point_onto_plane", "point_onto_plane"),
+    ("02_segment_onto_plane", "segment_onto_plane"),
+    ("03_perspective_projection", "perspective"),
+    ("04_spheres_and_spherical_coordinates", "sphere_basis"),
+    ("05_ray_meets_sphere", "ray_sphere"),
+    ("08_in_the_lecture_hall", "lecture_hall"),
+    ("00_welcome", None),
+])
+def test_key_scene_from_file_name(stem, expected):
+    assert export.key_scene_for(Path(f"{stem}.ipynb")) == expected
+
+
+def test_key_scene_from_metadata_wins():
+    metadata = {"course": {"key_scene": "perspective"}}
+    assert export.key_scene_for(Path("05_ray_meets_sphere.ipynb"), metadata) == "perspective"
+
+
+def test_unknown_key_scene_in_metadata_is_named():
+    with pytest.raises(ValueError, match="'teapot' is not one of"):
+        export.key_scene_for(Path("00_x.ipynb"), {"course": {"key_scene": "teapot"}})
+
+
+def test_empty_folder_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="no notebooks"):
+        export.build_site(tmp_path / "site", tmp_path, log=lambda line: None)
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory):
+    notebooks = tmp_path_factory.mktemp("notebooks")
+    _write_notebook(notebooks / "05_ray_meets_sphere.ipynb", "Rays meet spheres",
+                    with_picture=True)
+    _write_notebook(notebooks / "00_welcome.ipynb", "Welcome")
+    # A sub-folder (e.g. exercises) is not part of the site.
+    (notebooks / "exercises").mkdir()
+    _write_notebook(notebooks / "exercises" / "01_exercise.ipynb", "Exercise")
+    out = tmp_path_factory.mktemp("site")
+    written = export.build_site(out, notebooks, log=lambda line: None)
+    return out, written
+
+
+def test_site_has_a_figure_per_key_scene_and_a_handout_per_notebook(site):
+    out, written = site
+    relative = sorted(str(path.relative_to(out)) for path in written)
+    assert relative == ["figures/05_ray_meets_sphere.html", "handouts/00_welcome.html",
+                        "handouts/05_ray_meets_sphere.html", "index.html"]
+
+
+def test_figure_is_self_contained(site):
+    out, _ = site
+    page = (out / "figures" / "05_ray_meets_sphere.html").read_text(encoding="utf-8")
+    # Opens from disk without a network: no script, style or image is fetched.
+    assert not re.search(r"""<(script|link|img)[^>]+(src|href)=["']?(https?:)?//""", page)
+    assert "OfflineLocalView" in page  # the vtk.js viewer is inlined
+    assert "<title>A ray meets a sphere</title>" in page
+    assert 100_000 < len(page) < 5_000_000
+
+
+def test_handout_carries_text_and_stored_pictures(site):
+    out, _ = site
+    page = (out / "handouts" / "05_ray_meets_sphere.html").read_text(encoding="utf-8")
+    assert "Rays meet spheres" in page
+    assert "data:image/png;base64," + _tiny_png()[:40] in page
+
+
+def test_index_links_every_file(site):
+    out, written = site
+    index = (out / "index.html").read_text(encoding="utf-8")
+    for path in written[:-1]:
+        link = str(path.relative_to(out))
+        assert f"href='{link}'" in index
+        assert (out / link).is_file()
+    assert "figures/00_welcome.html" not in index
