@@ -36,6 +36,7 @@ False
 
 from __future__ import annotations
 
+import functools
 import html
 import math
 import warnings
@@ -121,6 +122,27 @@ NOT_ANSWERED = Feedback(
 NOT_WRITTEN = Feedback(
     "unanswered", "not answered yet: your function returns nothing (None) for every case; "
     "replace the ... in its body with your code and run the cell again.")
+
+
+def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
+    """Make a check safe to call with anything.
+
+    An unanswered ``...`` is reported before any work is done (the student notebook
+    stays fast), and given data that the course's own functions refuse (say, after a
+    student edited P to two numbers) is reported as ✗ with that refusal, never raised.
+    """
+    @functools.wraps(check)
+    def safe_check(answer: Any, *given: Any, **named: Any) -> Feedback:
+        if answer is Ellipsis or any(value is Ellipsis for value in (*given, *named.values())):
+            return NOT_ANSWERED
+        try:
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore")
+                return check(answer, *given, **named)
+        except Exception as problem:
+            return _wrong(f"the exercise's given data cannot be used: {type(problem).__name__}: "
+                          f"{problem}. Re-run the cell that defines it, unchanged.")
+    return safe_check
 
 
 class _Unusable(Exception):
@@ -436,6 +458,7 @@ def _plane_numbers(plane: Any) -> tuple[np.ndarray, float]:
     return checked.normal, checked.D
 
 
+@_exercise
 def distance_to_plane(a: Any, P: Any, plane: Any) -> Feedback:
     """Exercise: a, the distance from P to the plane (the lecture's a with its sign rule).
 
@@ -459,6 +482,7 @@ def distance_to_plane(a: Any, P: Any, plane: Any) -> Feedback:
                   traps, _closeness(expected))
 
 
+@_exercise
 def sign_rule(v: Any, a: Any, P: Any, plane: Any) -> Feedback:
     """Exercise: the v̂ and a the lecture uses for this P (after the rule "if a < 0 use −v̂")."""
     if v is Ellipsis or a is Ellipsis:
@@ -527,6 +551,7 @@ def _foot_diagnosis(P: Any, plane: Any) -> Callable[[Any], str | None]:
     return diagnose
 
 
+@_exercise
 def foot_of_perpendicular(P1: Any, P: Any, plane: Any) -> Feedback:
     """Exercise: P₁, where the ray from P ⊥ to the plane meets it (either sign of v̂)."""
     expected = numeric.project_point_onto_plane(P, plane)
@@ -538,6 +563,7 @@ def foot_of_perpendicular(P1: Any, P: Any, plane: Any) -> Feedback:
 _A_SYMBOLS = (sym.x_0, sym.y_0, sym.z_0, sym.A, sym.B, sym.C, sym.D)
 
 
+@_exercise
 def a_expression(answer: Any) -> Feedback:
     """Exercise: a as a SymPy expression in x₀, y₀, z₀, A, B, C, D (either sign of v̂)."""
     derivation = sym.point_onto_plane()
@@ -590,6 +616,7 @@ _PROJECT_POINT_CASES = (
 )
 
 
+@_exercise
 def project_point_function(function: Any) -> Feedback:
     """Exercise: ``project_point(P, plane)`` returning P₁, on hidden cases."""
     return _check_function(
@@ -628,6 +655,7 @@ def _orthogonal_traps(P: Any, u: Any, l: Any, plane: Any) -> list[_Trap]:
     return traps
 
 
+@_exercise
 def orthogonal_image_length(t: Any, P: Any, u: Any, l: Any, plane: Any) -> Feedback:
     """Exercise: t = |P₁Q₁| for the segment PQ, Q = P + l·û, projected ⊥ onto the plane."""
     _, _, expected = numeric.project_segment_onto_plane(P, u, l, plane)
@@ -666,6 +694,7 @@ def _judge_t_of_l(answer: Any, reference: Callable[[float], float], success: str
                   otherwise="that is not t(l): at some lengths l it differs from |P₁Q₁|.")
 
 
+@_exercise
 def orthogonal_t_of_l(answer: Any, P: Any, u: Any, plane: Any) -> Feedback:
     """Exercise: t(l) as a SymPy expression in l for the given P, û and plane.
 
@@ -713,6 +742,7 @@ _IMAGE_LENGTH_CASES = (
 )
 
 
+@_exercise
 def image_length_function(function: Any) -> Feedback:
     """Exercise: ``image_length(P, u, l, plane)`` returning t, on hidden cases."""
     return _check_function(
@@ -784,6 +814,7 @@ def _perspective_diagnosis(P: Any, camera: Any, screen: Any, expected: Any) -> C
     return diagnose
 
 
+@_exercise
 def perspective_point(P1: Any, P: Any, camera: Any, screen: Any) -> Feedback:
     """Exercise: P₁ seen from the camera on the screen, or None when the camera cannot see P."""
     expected = _perspective_or_none(P, camera, screen)
@@ -793,6 +824,7 @@ def perspective_point(P1: Any, P: Any, camera: Any, screen: Any) -> Feedback:
                   _perspective_traps(P, camera, screen), _perspective_diagnosis(P, camera, screen, expected))
 
 
+@_exercise
 def perspective_t_of_l(answer: Any, P: Any, u: Any, camera: Any, screen: Any) -> Feedback:
     """Exercise: t(l) in perspective, a SymPy expression in l; the trap is a linear t(l).
 
@@ -831,6 +863,7 @@ def _perspective_length_or_none(P: Any, u: Any, l: Any, camera: Any, screen: Any
         return None
 
 
+@_exercise
 def perspective_image_length(t: Any, P: Any, u: Any, l: Any, camera: Any, screen: Any) -> Feedback:
     """Exercise: the length of the image of PQ on the screen, or None when it has none."""
     expected = _perspective_length_or_none(P, u, l, camera, screen)
@@ -873,6 +906,7 @@ _PERSPECTIVE_CASES = (
 )
 
 
+@_exercise
 def perspective_point_function(function: Any) -> Feedback:
     """Exercise: ``project_from_camera(P, camera, screen)`` returning P₁ or None, on hidden cases."""
     return _check_function(
@@ -918,6 +952,7 @@ def _sphere_diagnosis(centre: Any, r: Any) -> Callable[[np.ndarray], str | None]
     return diagnose
 
 
+@_exercise
 def sphere_point(X: Any, centre: Any, r: Any, theta: Any, phi: Any) -> Feedback:
     """Exercise: the point of the sphere at the angles θ (polar) and φ (azimuth)."""
     expected = numeric.spherical_point(centre, r, theta, phi)
@@ -926,6 +961,7 @@ def sphere_point(X: Any, centre: Any, r: Any, theta: Any, phi: Any) -> Feedback:
                   _sphere_traps(centre, r, theta, phi), _sphere_diagnosis(centre, r))
 
 
+@_exercise
 def outward_normal(normal: Any, X: Any, centre: Any, r: Any) -> Feedback:
     """Exercise: the outward unit normal û_r at the point X of the sphere."""
     middle = np.asarray(centre, dtype=float)
@@ -946,6 +982,7 @@ def outward_normal(normal: Any, X: Any, centre: Any, r: Any) -> Feedback:
                   f"û_r = {_fmt_point(expected)} = (X − (h, k, l))/r.", traps, diagnose)
 
 
+@_exercise
 def spherical_basis_vector(answer: Any, name: str) -> Feedback:
     """Exercise: û_θ or û_φ (``name`` "theta" or "phi") as three SymPy expressions in θ and φ."""
     basis = sym.spherical_basis()
@@ -989,6 +1026,7 @@ def spherical_basis_vector(answer: Any, name: str) -> Feedback:
                             f"to {letter} and normalise.")
 
 
+@_exercise
 def tangent_plane(coefficients: Any, centre: Any, r: Any, theta: Any, phi: Any) -> Feedback:
     """Exercise: (A, B, C, D) of the tangent plane at P(θ, φ); any non-zero multiple is the same plane."""
     expected_plane = numeric.tangent_plane(centre, r, theta, phi)
@@ -1037,6 +1075,7 @@ _SPHERE_CASES = (
 )
 
 
+@_exercise
 def sphere_point_function(function: Any) -> Feedback:
     """Exercise: ``sphere_point(centre, r, theta, phi)`` returning the point, on hidden cases."""
     return _check_function(
@@ -1051,6 +1090,7 @@ def sphere_point_function(function: Any) -> Feedback:
 # ======================================================================================
 
 
+@_exercise
 def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
     """Exercise: (a, b, c) of a·t² + b·t + c = 0 for the ray E + t·v (v as given)."""
     direction = np.asarray(v, dtype=float)
@@ -1130,6 +1170,7 @@ def _slide_formula_float32(E: Any, v: Any, centre: Any, r: Any) -> float | None:
     return visible[0] if visible else None
 
 
+@_exercise
 def visible_distance(t: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
     """Exercise: the distance from the eye to the point it sees on the sphere, or None."""
     expected = _visible_or_none(E, v, centre, r)
@@ -1160,6 +1201,7 @@ _VISIBLE_CASES = (
 )
 
 
+@_exercise
 def visible_distance_function(function: Any) -> Feedback:
     """Exercise: ``visible_distance(E, v, centre, r)`` returning t or None, on hidden cases."""
     return _check_function(

@@ -403,3 +403,11 @@ def test_feedback_text_is_deterministic_and_html_escaped():
     assert first == second
     html = checks.Feedback("wrong", "a < b & c")._repr_html_()
     assert "a &lt; b &amp; c" in html and "✗" in html
+
+
+def test_edited_given_data_is_reported_not_raised():
+    assert_wrong(checks.distance_to_plane(3, P=(1, 2), plane=(0, 0, 1, -2)), "given data cannot be used",
+                 "P has shape (2,)")
+    assert_wrong(checks.foot_of_perpendicular([0, 0, 0], P=(1, 2, 3), plane=(0, 0, 0, 1)),
+                 "given data cannot be used")
+    assert checks.sign_rule([1, 0, 0], ..., **SIGN_RULE).status == "unanswered"
