@@ -902,7 +902,10 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
     if label:
         figure.add_label(position, label, side="upper left", gap=0.6 * size, away_from=looking)
     if screen_label:
-        figure.add_label(corners[3], screen_label, side="upper left", gap=0.0)
+        # At the corner highest in the picture, outwards, where the rays do not go.
+        up = figure._up if figure._up is not None else np.array([0.0, 0.0, 1.0])
+        corner = corners[int(np.argmax(corners @ up))]
+        figure.add_label(corner, screen_label, gap=0.0, away_from=corners.mean(axis=0) - corner)
     return camera_item, screen_item
 
 
@@ -1091,7 +1094,7 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
         # v̂ and ŵ start together at the camera: their labels go to opposite sides.
         other = directions[1 - index][0] if len(rays) == 2 else None
         add_arrow(figure, eye, direction, hat, role="ray", name=arrow_name,
-                  length=min(0.2 * scale, 0.6 * float(a)),
+                  length=min(0.12 * scale, 0.6 * float(a)),
                   away_from=None if other is None else other - direction)
     # The images on the screen are small when the screen is near the camera: so are
     # their glyphs, to keep P₁ and Q₁ apart.
@@ -1272,8 +1275,8 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
         ``"phi"`` (arcs, as curves).
     """
     centre_point, radius = numeric._as_sphere(centre, r)
-    theta_value = float(theta)
-    phi_value = float(phi)
+    theta_value = _angle(theta, "θ")
+    phi_value = _angle(phi, "φ")
     point = numeric.spherical_point(centre_point, radius, theta_value, phi_value)
     u_r, u_theta, u_phi = numeric.spherical_basis(theta_value, phi_value)
     tangent = numeric.tangent_plane(centre_point, radius, theta_value, phi_value)
@@ -1293,6 +1296,13 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
     if show_angles:
         _add_angles(figure, centre_point, radius, theta_value, phi_value, point)
     return figure.frame()
+
+
+def _angle(value: float, name: str) -> float:
+    array = np.asarray(value, dtype=float)
+    if array.ndim != 0 or not np.isfinite(array):
+        raise ValueError(f"{name} must be one finite angle in radians, not {value!r}")
+    return float(array)
 
 
 def _add_angles(figure: CourseFigure, centre: NDArray[np.float64], radius: float,

@@ -427,9 +427,12 @@ def test_ray_sphere_from_inside_marks_p1_behind_the_eye():
         (lambda: figures.ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 0.0), "radius"),
         (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
                                             spheres=[([0, 0, 4],)]), "pair"),
+        (lambda: figures.sphere_basis([0, 0, 0], 1.0, [0.1, 0.2], 0.0), "one finite angle"),
+        (lambda: figures.ray_sphere([0, 0, -5], [[0, 0, 1], [0, 0, 0]], [0, 0, 0], 1.0),
+         "zero vector"),
     ],
     ids=["P-2d", "zero-normal", "patch-size", "camera-on-screen", "behind-camera",
-         "zero-u", "negative-r", "zero-r", "sphere-not-pair"],
+         "zero-u", "negative-r", "zero-r", "sphere-not-pair", "theta-array", "zero-v"],
 )
 def test_bad_input_raises_value_error(build, message):
     with pytest.raises(ValueError, match=message):
