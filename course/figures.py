@@ -352,7 +352,8 @@ class CourseFigure(pv.Plotter):
         The camera looks along the figure's view direction (:meth:`set_view`, default
         :attr:`Style.view_direction`) at the middle of the scene and stands as close as it
         can while every drawn point stays in view, with :attr:`Style.margin` to spare;
-        +z is up unless the view is along z. Framing again after
+        then it steps back if a label would be cut off. Up is the ``up`` of
+        :meth:`set_view`, else +z (+y when looking along z). Framing again after
         nothing changed does nothing, so a camera set by hand afterwards is kept.
         """
         state = (len(self.items), len(self._labels))
@@ -458,13 +459,14 @@ class CourseFigure(pv.Plotter):
                            (x0, x0 + text_width, y0, y0 + text_height)))
         return layout
 
-    def label_boxes(self) -> dict[str, tuple[float, float, float, float]]:
-        """Each label's estimated extent (x0, x1, y0, y1) on the screen, from −1 to 1.
+    def label_boxes(self) -> list[tuple[str, tuple[float, float, float, float]]]:
+        """Each label's text and estimated extent (x0, x1, y0, y1) on the screen.
 
-        For checking that no label is cut off; frames the figure first.
+        Screen coordinates run from −1 to 1 across the picture, so a label is cut off
+        when its box leaves that square. Frames the figure first.
         """
         self.frame()
-        return {label.text: box for label, (*_, box) in zip(self._labels, self._layout_labels())}
+        return [(label.text, box) for label, (*_, box) in zip(self._labels, self._layout_labels())]
 
     def _keep_labels_inside(self) -> None:
         """Step the camera back until every label's box is inside the picture."""
@@ -614,18 +616,17 @@ def _side_view(looking: NDArray[np.float64],
 
 
 def _dashed(A: NDArray[np.float64], B: NDArray[np.float64], dash: float) -> pv.PolyData:
-    """The segment AB as dashes of length ``dash`` with equal gaps."""
+    """The segment AB as dashes of about ``dash`` long with equal gaps, starting at A.
+
+    OpenGL 2 dropped line stipples, so a dashed line is drawn as many short lines.
+    """
     length = float(np.linalg.norm(B - A))
     count = max(int(np.floor(length / (2.0 * dash))), 1)
-    fractions = np.linspace(0.0, 1.0, 2 * count + 1)[:-1]
-    if count == 1:
-        fractions = np.array([0.0, 0.5])
-    starts = fractions[0::2]
-    ends = np.minimum(starts + 0.5 / count if count > 1 else starts + 0.5, 1.0)
+    starts = np.arange(count) / count
+    ends = starts + 0.5 / count
     points = np.concatenate([A + starts[:, None] * (B - A), A + ends[:, None] * (B - A)])
-    n = len(starts)
-    lines = np.column_stack([np.full(n, 2), np.arange(n), np.arange(n) + n]).ravel()
-    return pv.PolyData(points, lines=lines)
+    lines = np.column_stack([np.full(count, 2), np.arange(count), np.arange(count) + count])
+    return pv.PolyData(points, lines=lines.ravel())
 
 
 def _polyline(points: NDArray[np.float64]) -> pv.PolyData:

@@ -122,7 +122,7 @@ def test_scene_matches_reference_image(scene, name, tmp_path):
 def test_no_label_is_cut_off(scene, name):
     boxes = scene(name).label_boxes()
     assert boxes, "every scene labels something"
-    for text, (x0, x1, y0, y1) in boxes.items():
+    for text, (x0, x1, y0, y1) in boxes:
         assert -1 <= x0 < x1 <= 1 and -1 <= y0 < y1 <= 1, f"label {text!r} leaves the picture"
 
 
@@ -469,6 +469,6 @@ def test_building_blocks_compose_a_figure():
         assert np.linalg.norm(end - start) == pytest.approx(2.0)
         image = figure.screenshot(return_img=True)
         assert image.shape == (600, 800, 3)
-        assert set(figure.label_boxes()) == {"P", "n̂", "v̂", "t"}
+        assert sorted(text for text, _ in figure.label_boxes()) == sorted(["P", "n̂", "v̂", "t"])
     finally:
         figure.close()
