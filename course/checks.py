@@ -254,10 +254,19 @@ def _same_point(X: np.ndarray | None, Y: np.ndarray | None, rtol: float = RELATI
     return bool(np.all(np.abs(np.asarray(X) - np.asarray(Y)) <= rtol * scale))
 
 
-def _sample_points(symbols: Sequence[sp.Symbol], count: int = 6) -> list[dict]:
-    """Seeded values in [0.4, 2.3] for every symbol: away from 0 and from simple poles."""
+def _sample_points(symbols: Sequence[sp.Symbol], count: int = 8) -> list[dict]:
+    """Seeded values of either sign, 0.4 ≤ |value| ≤ 2.3, for every symbol.
+
+    Both signs, so that an |a| is told apart from ±a; away from 0 and from the simple
+    poles of the expressions in the exercises.
+    """
     rng = np.random.default_rng(20240419)
-    return [{s: sp.Float(float(rng.uniform(0.4, 2.3)), 30) for s in symbols} for _ in range(count)]
+    points = []
+    for _ in range(count):
+        magnitudes = rng.uniform(0.4, 2.3, len(symbols))
+        signs = rng.choice([-1.0, 1.0], len(symbols))
+        points.append({s: sp.Float(float(m * g), 30) for s, m, g in zip(symbols, magnitudes, signs)})
+    return points
 
 
 def _same_expression(answer: sp.Expr, expected: sp.Expr, symbols: Sequence[sp.Symbol]) -> bool:
@@ -372,7 +381,7 @@ def _closeness(expected: float | None, nothing: str = "") -> Callable[[Any], str
 
 @dataclass(frozen=True)
 class _Case:
-    """One hidden case: the arguments, a description for the feedback, and its traps."""
+    """One hidden case: the arguments, a description for the feedback, and its tolerance."""
 
     arguments: tuple
     description: str
@@ -479,7 +488,9 @@ def distance_to_plane(a: Any, P: Any, plane: Any) -> Feedback:
     ]
     return _judge(a, lambda v: _to_float(v, "a"), expected, _same_number,
                   f"a = {_fmt(expected)} is the distance from P to the plane (v̂ is the unit normal).",
-                  traps, _closeness(expected))
+                  traps, _closeness(expected),
+                  otherwise="that is not a: solve A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0 "
+                            "for a with the unit v̂ = ±(A, B, C)/√(A² + B² + C²).")
 
 
 @_exercise
@@ -569,8 +580,6 @@ def a_expression(answer: Any) -> Feedback:
     derivation = sym.point_onto_plane()
     plane_value = sym.plane_equation(sym.P)
     normal_squared = sym.A**2 + sym.B**2 + sym.C**2
-    if answer is Ellipsis:
-        return NOT_ANSWERED
     try:
         value = _to_expression(answer, "a", _A_SYMBOLS)
     except _Unusable as problem:
@@ -588,9 +597,10 @@ def a_expression(answer: Any) -> Feedback:
              "with the unit v̂ = (A, B, C)/√(A² + B² + C²), n·v̂ = √(A² + B² + C²)."),
             (plane_value / normal_squared, "you divided by A² + B² + C², not by its square root: "
              "with the unit v̂ = ±(A, B, C)/√(A² + B² + C²), n·v̂ = ±√(A² + B² + C²)."),
-            (-plane_value, "that is the a for the unnormalised v̂ = (A, B, C) with |n| = 1: "
-             "divide by √(A² + B² + C²) so that v̂ is a unit vector and a a distance."),
-            (plane_value, "divide by √(A² + B² + C²): a is a distance only when v̂ is a unit vector."),
+            (-plane_value, "that is the a for v̂ = (A, B, C), which is a unit vector only when "
+             "A² + B² + C² = 1: divide by √(A² + B² + C²) so that a is a distance."),
+            (plane_value, "that is the a for v̂ = −(A, B, C), which is a unit vector only when "
+             "A² + B² + C² = 1: divide by √(A² + B² + C²) so that a is a distance."),
             (derivation.distance, "that is the distance |a|, not a: the sign of a says on which "
              "side of the plane P lies; give a for one choice of v̂ (no absolute value)."),
         ]
@@ -661,7 +671,9 @@ def orthogonal_image_length(t: Any, P: Any, u: Any, l: Any, plane: Any) -> Feedb
     _, _, expected = numeric.project_segment_onto_plane(P, u, l, plane)
     return _judge(t, lambda v: _to_float(v, "t"), expected, _same_number,
                   f"t = {_fmt(expected)} = l·√(1 − (û·n̂)²): the image keeps the part of PQ in the plane.",
-                  _orthogonal_traps(P, u, l, plane), _closeness(expected))
+                  _orthogonal_traps(P, u, l, plane), _closeness(expected),
+                  otherwise="that is not |P₁Q₁|: project P and Q = P + l·û with rays ⊥ to the plane "
+                            "and measure the distance between P₁ and Q₁.")
 
 
 #: Segment lengths at which an answer t(l) is compared with the numerical t: seeded,
@@ -821,7 +833,9 @@ def perspective_point(P1: Any, P: Any, camera: Any, screen: Any) -> Feedback:
     success = (f"P₁ = {_fmt_point(expected)}: camera + a·v̂ with a > 0." if expected is not None else
                "None: the camera cannot see P here, so there is no image P₁.")
     return _judge(P1, _optional(lambda v: _to_vector(v, "P₁")), expected, _same_point, success,
-                  _perspective_traps(P, camera, screen), _perspective_diagnosis(P, camera, screen, expected))
+                  _perspective_traps(P, camera, screen), _perspective_diagnosis(P, camera, screen, expected),
+                  otherwise="that is not P₁: P₁ = camera + a·v̂ with v̂ = (P − camera)/|P − camera| "
+                            "and a from A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0.")
 
 
 @_exercise
@@ -885,7 +899,9 @@ def perspective_image_length(t: Any, P: Any, u: Any, l: Any, camera: Any, screen
                "None: PQ crosses the camera's plane, so it has no finite image.")
     return _judge(t, _optional(lambda v: _to_float(v, "t")), expected, _same_number, success,
                   traps, _closeness(expected, "PQ crosses the camera's plane (part of it is behind "
-                                              "the camera), so it has no finite image."))
+                                              "the camera), so it has no finite image."),
+                  otherwise="that is not |P₁Q₁|: shoot the rays from the camera through P and Q, "
+                            "find P₁ and Q₁ on the screen, and measure their distance.")
 
 
 _PERSPECTIVE_CASES = (
@@ -1110,7 +1126,9 @@ def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: An
     ]
     return _judge(coefficients, lambda value: _to_vector(value, "(a, b, c)"), expected, _same_point,
                   f"(a, b, c) = {_fmt_point(expected)}: a = v·v, b = 2·v·(E − (h, k, l)), "
-                  "c = |E − (h, k, l)|² − r².", traps)
+                  "c = |E − (h, k, l)|² − r².", traps,
+                  otherwise="that is not (a, b, c): substitute x = x₀ + t·v_x, … into "
+                            "(x − h)² + (y − k)² + (z − l)² − r² and collect the powers of t.")
 
 
 def _visible_or_none(E: Any, v: Any, centre: Any, r: Any) -> float | None:
@@ -1178,7 +1196,9 @@ def visible_distance(t: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
                if expected is not None else "None: the eye sees nothing of this sphere.")
     return _judge(t, _optional(lambda value: _to_float(value, "t")), expected, _same_number,
                   success, _visible_traps(E, v, centre, r),
-                  _closeness(expected, "the eye sees nothing of this sphere: no root t ≥ 0."))
+                  _closeness(expected, "the eye sees nothing of this sphere: no root t ≥ 0."),
+                  otherwise="that is not the visible t: solve a·t² + b·t + c = 0 for the unit v̂ "
+                            "and take the smallest root t ≥ 0.")
 
 
 _FAR = np.float32

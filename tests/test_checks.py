@@ -411,3 +411,10 @@ def test_edited_given_data_is_reported_not_raised():
     assert_wrong(checks.foot_of_perpendicular([0, 0, 0], P=(1, 2, 3), plane=(0, 0, 0, 1)),
                  "given data cannot be used")
     assert checks.sign_rule([1, 0, 0], ..., **SIGN_RULE).status == "unanswered"
+
+
+def test_a_expression_tells_the_distance_from_a_signed_a():
+    value = A * x_0 + B * y_0 + C * z_0 + D
+    norm = sp.sqrt(A**2 + B**2 + C**2)
+    assert_wrong(checks.a_expression(sp.Abs(value) / norm), "the distance |a|, not a")
+    assert_wrong(checks.a_expression(-value), "divide by √(A² + B² + C²)")
