@@ -1331,6 +1331,8 @@ def _add_angles(figure: CourseFigure, centre: NDArray[np.float64], radius: float
     phi_arc = numeric.spherical_point(centre, arc_radius, np.full_like(phis, np.pi / 2), phis)
     for name, arc, text, side in (("theta", theta_arc, "θ", "upper right"),
                                   ("phi", phi_arc, "φ", "below")):
+        if np.linalg.norm(arc[-1] - arc[0]) < 1e-9 * radius:
+            continue  # an angle of 0 has no arc to draw
         mesh = _polyline(arc)
         figure.add_mesh(mesh, color=PALETTE.angle, line_width=2.5)
         figure.record(name, SceneItem("curve", "angle", text, arc, mesh))
@@ -1410,9 +1412,13 @@ def ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> Cours
             add_segment(figure, eye, eye + min(behind) * direction, None, role="unseen",
                         name=f"behind {suffix}".strip(), dashed=True, line_width=1.5)
         # The ray's name goes near the eye, on the side away from the sphere's centre.
-        label_at = eye + 0.35 * min(end_t, float(np.linalg.norm(centre_point - eye))) * direction
+        eye_to_centre = float(np.linalg.norm(centre_point - eye))
+        label_at = eye + (0.35 * min(end_t, eye_to_centre) if eye_to_centre > radius
+                          else 0.5 * end_t) * direction
         outward = centre_point - label_at
-        figure.add_label(label_at, ray_label, away_from=outward - (outward @ direction) * direction)
+        outward = outward - (outward @ direction) * direction
+        figure.add_label(label_at, ray_label, side="above",
+                         away_from=outward if np.linalg.norm(outward) > 0.1 * radius else None)
         _add_hits(figure, case, float(t1s[index]), float(t2s[index]), visible,
                   P1s[index], P2s[index], suffix, centre_point)
     return figure.frame()
@@ -1455,13 +1461,15 @@ def _add_hits(figure: CourseFigure, case: str, t1: float, t2: float, visible: fl
         return
     for key, t, point, role_seen, side in (("P1", t1, P1, "P", "upper left"),
                                            ("P2", t2, P2, "P", "lower right")):
+        # The label goes outwards from the sphere, but off the line of the ray: for a
+        # ray through the centre, P1 is labelled above on its far side from P2, and
+        # P2 below on its far side from P1.
         inward = centre - point
-        if key == "P1":
-            # Keep the label of the entry point off the ray that arrives there.
-            along = (P2 - P1) / max(float(np.linalg.norm(P2 - P1)), 1e-300)
-            inward = inward - (inward @ along) * along
-            if np.linalg.norm(inward) < 0.3 * float(np.linalg.norm(centre - point)):
-                inward = None
+        along = (P2 - P1) / max(float(np.linalg.norm(P2 - P1)), 1e-300)
+        inward = inward - (inward @ along) * along
+        if np.linalg.norm(inward) < 0.3 * float(np.linalg.norm(centre - point)):
+            up = figure._up if figure._up is not None else np.array([0.0, 0.0, 1.0])
+            inward = along - up if key == "P1" else -along + up
         text = f"{key}{suffix}"
         if t < 0:
             role, text = "unseen", text + " (behind the eye)"
