@@ -143,8 +143,9 @@ class Style:
     plane_opacity, sphere_opacity : float
         Planes and spheres are see-through so that what lies behind them stays visible.
     view_direction : (3,) float
-        From the scene's centre towards the viewer, before a scene adjusts it so that
-        its main plane is not seen edge-on.
+        From the scene's centre towards the viewer. Scenes adjust it: a plane is seen
+        from 25° above it (at this azimuth), a camera from the side, rays from E
+        square-on to the plane they fan out in.
     margin : float
         How much wider than the drawn scene the view is (room for labels at the edges).
     label_gap : float
@@ -1038,10 +1039,15 @@ def segment_onto_plane(P: ArrayLike, u: ArrayLike, l: float,
                   away_from=0.5 * (start + Q) - middle)
     add_segment(figure, P1, Q1, "t", role="projected", name="P1Q1",
                 away_from=middle - 0.5 * (P1 + Q1))
-    add_point(figure, start, "P", role="P", away_from=middle - start)
-    add_point(figure, Q, "Q", role="Q", away_from=middle - Q)
-    add_point(figure, P1, "P₁", role="projected", name="P1", away_from=middle - P1)
-    add_point(figure, Q1, "Q₁", role="projected", name="Q1", away_from=middle - Q1)
+    # A short segment far from the plane gets small glyphs, so that P and Q stay apart.
+    glyph = figure.point_radius if float(l) == 0 else min(figure.point_radius, 0.12 * float(l))
+    image_glyph = glyph if float(t) == 0 else min(glyph, 0.12 * float(t))
+    add_point(figure, start, "P", role="P", away_from=middle - start, radius=glyph)
+    add_point(figure, Q, "Q", role="Q", away_from=middle - Q, radius=glyph)
+    add_point(figure, P1, "P₁", role="projected", name="P1", away_from=middle - P1,
+              radius=image_glyph)
+    add_point(figure, Q1, "Q₁", role="projected", name="Q1", away_from=middle - Q1,
+              radius=image_glyph)
     return figure.frame()
 
 
