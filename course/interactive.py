@@ -31,6 +31,12 @@ from __future__ import annotations
 
 import html
 import io
+import os
+
+if not os.environ.get("DISPLAY"):
+    # As in course.figures: without a display VTK would first try X and print
+    # "bad X server connection" into the notebook; EGL renders off-screen silently.
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
@@ -747,7 +753,7 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
                             theta_resolution=40, phi_resolution=40)
     sphere_mesh = unit_sphere.copy()
     sphere = _Surface(sphere_mesh, plotter.add_mesh(sphere_mesh, color=colours["sphere"],
-                                                    opacity=0.5, smooth_shading=True))
+                                                    opacity=0.3, smooth_shading=True))
     marker_E = _Marker(plotter, colours["camera"], 0.15)
     marker_P1 = _Marker(plotter, colours["P"], 0.1)
     marker_P2 = _Marker(plotter, colours["P2"], 0.1)
