@@ -197,7 +197,8 @@ def _to_vector(value: Any, what: str, size: int = 3) -> np.ndarray:
     if isinstance(value, sp.MatrixBase):
         value = list(value)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise _Unusable(f"{what} should be {size} numbers, e.g. a list [x, y, z], "
+        example = "[x, y, z]" if size == 3 else "[A, B, C, D]"
+        raise _Unusable(f"{what} should be {size} numbers, e.g. a list {example}, "
                         f"not {_describe(value)}")
     items = np.asarray(value, dtype=object).reshape(-1) if isinstance(value, np.ndarray) else list(value)
     if len(items) != size:
@@ -220,7 +221,7 @@ def _to_expression(value: Any, what: str, allowed: Sequence[sp.Symbol]) -> sp.Ex
     if isinstance(value, (bool, np.bool_)) or value is None:
         raise _Unusable(f"{what} should be a SymPy expression, not {value}")
     if isinstance(value, (int, float, np.integer, np.floating)):
-        value = sp.nsimplify(float(value)) if isinstance(value, (float, np.floating)) else sp.Integer(int(value))
+        value = sp.sympify(value.item() if isinstance(value, np.generic) else value)
     if not isinstance(value, sp.Expr):
         raise _Unusable(f"{what} should be a SymPy expression, not {_describe(value)}")
     unknown = [s for s in value.free_symbols if str(s) not in by_name]
@@ -360,11 +361,11 @@ def _fmt_point(X: np.ndarray) -> str:
 def _closeness(expected: float | None, nothing: str = "") -> Callable[[Any], str | None]:
     """Report a number near the expected one (rounded digits), or a mix-up of None and a number.
 
-    ``nothing`` says why the answer is None, for exercises where it is.
+    ``nothing`` is the hint for a number where the answer is None.
     """
     def diagnose(value: Any) -> str | None:
         if expected is None:
-            return f"{nothing} The answer is None." if value is not None else None
+            return nothing if value is not None else None
         if value is None:
             return "there is something to see here; None is only for when there is nothing."
         if _close(value, expected, CLOSE):
@@ -810,16 +811,19 @@ def _perspective_diagnosis(P: Any, camera: Any, screen: Any, expected: Any) -> C
 
     def diagnose(P1: np.ndarray | None) -> str | None:
         if expected is None:
-            return None if P1 is None else ("the camera cannot see P here, so there is no P₁: "
-                                            "the answer is None.")
+            return None if P1 is None else ("that is not the image: first check whether the "
+                                            "camera can see P at all (the sign of a, and where the "
+                                            "camera is).")
         if P1 is None:
             return "the camera does see P here (a > 0): give P₁."
         height = float(checked.signed_distance(P1))
         if abs(height) > RELATIVE * max(1.0, float(np.max(np.abs(P1)))):
             return (f"your P₁ is not on the screen: it lies {_fmt(height)} from it. "
                     "P₁ = camera + a·v̂ with A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0.")
-        ray = np.cross(P1 - np.asarray(camera, dtype=float), np.asarray(P, dtype=float) - np.asarray(camera, dtype=float))
-        if np.linalg.norm(ray) > RELATIVE * max(1.0, float(np.max(np.abs(P1)))) ** 2:
+        eye = np.asarray(camera, dtype=float)
+        # P₁ is on the ray from the camera through P when P₁ − camera ∥ P − camera.
+        off_ray = np.cross(P1 - eye, np.asarray(P, dtype=float) - eye)
+        if np.linalg.norm(off_ray) > RELATIVE * max(1.0, float(np.max(np.abs(P1)))) ** 2:
             return ("your P₁ is on the screen but not on the ray from the camera through P: "
                     "v̂ = (P − camera)/|P − camera|.")
         return None
@@ -898,8 +902,9 @@ def perspective_image_length(t: Any, P: Any, u: Any, l: Any, camera: Any, screen
     success = (f"t = {_fmt(expected)}." if expected is not None else
                "None: PQ crosses the camera's plane, so it has no finite image.")
     return _judge(t, _optional(lambda v: _to_float(v, "t")), expected, _same_number, success,
-                  traps, _closeness(expected, "PQ crosses the camera's plane (part of it is behind "
-                                              "the camera), so it has no finite image."),
+                  traps,
+                  _closeness(expected, "that is not the image's length: first check that all of "
+                                       "PQ is in front of the camera (the signs of a and b)."),
                   otherwise="that is not |P₁Q₁|: shoot the rays from the camera through P and Q, "
                             "find P₁ and Q₁ on the screen, and measure their distance.")
 
@@ -1196,7 +1201,8 @@ def visible_distance(t: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
                if expected is not None else "None: the eye sees nothing of this sphere.")
     return _judge(t, _optional(lambda value: _to_float(value, "t")), expected, _same_number,
                   success, _visible_traps(E, v, centre, r),
-                  _closeness(expected, "the eye sees nothing of this sphere: no root t ≥ 0."),
+                  _closeness(expected, "that is not what the eye sees: check the signs of both roots; "
+                                            "only t ≥ 0 lies in front of the eye."),
                   otherwise="that is not the visible t: solve a·t² + b·t + c = 0 for the unit v̂ "
                             "and take the smallest root t ≥ 0.")
 

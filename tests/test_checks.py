@@ -193,8 +193,11 @@ def test_rounded_number_is_called_close():
 
 
 def test_a_number_where_nothing_is_visible_is_rejected():
-    assert_wrong(checks.perspective_point([0.5, 1, 1], (2, 4, -4), (0, 0, 0), SCREEN), "None")
-    assert_wrong(checks.visible_distance(None, (0, 0, -5), (0, 0, 1), **UNIT), "None")
+    assert_wrong(checks.perspective_point([0.5, 1, 1], (2, 4, -4), (0, 0, 0), SCREEN),
+                 "whether the camera can see P at all")
+    assert_wrong(checks.visible_distance(3, (0, 0, 5), (0, 0, 1), **UNIT), "only t ≥ 0")
+    assert_wrong(checks.visible_distance(None, (0, 0, -5), (0, 0, 1), **UNIT),
+                 "None is only for when there is nothing")
 
 
 # --------------------------------------------------------------------------------------
