@@ -208,7 +208,7 @@ def test_tangent_oblique_touches_at_the_hand_computed_point():
 
 
 def test_discriminant_is_the_lectures_b2_minus_4ac_for_a_unit_v():
-    # E = (0, 0, −5), v̂ = (0, 0, 1), r = 1: a = 1, b = 10, c = 24, b² − 4ac = 4.
+    # E = (0, 0, −5), v̂ = (0, 0, 1), r = 1: a = 1, b = −10, c = 24, b² − 4ac = 4.
     assert intersect_ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 1.0).discriminant == 4.0
 
 
