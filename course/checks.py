@@ -1111,6 +1111,17 @@ def sphere_point_function(function: Any) -> Feedback:
 # ======================================================================================
 
 
+def _multiple_of(expected: np.ndarray) -> Callable[[np.ndarray], str | None]:
+    """Recognise k·(a, b, c): the same equation, but not the lecture's coefficients."""
+    def diagnose(value: np.ndarray) -> str | None:
+        k = float(value @ expected) / float(expected @ expected)
+        if k != 0 and _same_point(value / k, expected):
+            return (f"that is {_fmt(k)} times the lecture's (a, b, c): the same equation, but the "
+                    "lecture collects (x − h)² + (y − k)² + (z − l)² − r² = 0, so that a = v·v.")
+        return None
+    return diagnose
+
+
 @_exercise
 def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
     """Exercise: (a, b, c) of a·t² + b·t + c = 0 for the ray E + t·v (v as given)."""
@@ -1131,7 +1142,7 @@ def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: An
     ]
     return _judge(coefficients, lambda value: _to_vector(value, "(a, b, c)"), expected, _same_point,
                   f"(a, b, c) = {_fmt_point(expected)}: a = v·v, b = 2·v·(E − (h, k, l)), "
-                  "c = |E − (h, k, l)|² − r².", traps,
+                  "c = |E − (h, k, l)|² − r².", traps, _multiple_of(expected),
                   otherwise="that is not (a, b, c): substitute x = x₀ + t·v_x, … into "
                             "(x − h)² + (y − k)² + (z − l)² − r² and collect the powers of t.")
 

@@ -421,3 +421,24 @@ def test_a_expression_tells_the_distance_from_a_signed_a():
     norm = sp.sqrt(A**2 + B**2 + C**2)
     assert_wrong(checks.a_expression(sp.Abs(value) / norm), "the distance |a|, not a")
     assert_wrong(checks.a_expression(-value), "divide by √(A² + B² + C²)")
+
+
+def test_quadratic_multiple_is_recognised():
+    assert_wrong(checks.quadratic_coefficients((-4, 20, -24), (0, 0, -5), (0, 0, 2), **UNIT),
+                 "-1 times the lecture's (a, b, c)")
+
+
+coordinates = st.integers(-9, 9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(coordinates, coordinates, coordinates),
+       st.tuples(coordinates, coordinates, coordinates).filter(any), coordinates)
+def test_distance_check_agrees_with_the_textbook_formula(P, normal, D):
+    # |n·P + D| / |n|, the point-plane distance of any textbook, exact in integers.
+    value = sum(p * c for p, c in zip(P, normal)) + D
+    distance = sp.Abs(value) / sp.sqrt(sum(c * c for c in normal))
+    plane = (*normal, D)
+    assert_correct(checks.distance_to_plane(distance, P, plane))
+    if value != 0:
+        assert_wrong(checks.distance_to_plane(-distance, P, plane), "wrong sign")
