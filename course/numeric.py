@@ -170,10 +170,14 @@ def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
             f"{name} is the zero vector{where}; a direction needs a non-zero length so that "
             f"{name}/|{name}| is a unit vector"
         )
-    # Most callers pass unit directions already: skip the division then.
-    if np.all(np.abs(lengths - 1.0) <= 4 * np.finfo(np.float64).eps):
+    # Dividing by exactly 1 changes nothing, so skip it when every length is exactly 1;
+    # each row then gets the same digits as it would in a call of its own.
+    if np.all(lengths == 1.0):
         return array, single
-    return array / lengths[:, None], single
+    unit = np.empty_like(array)
+    for axis in range(3):
+        np.divide(array[:, axis], lengths, out=unit[:, axis])
+    return unit, single
 
 
 def _as_scalars(value: ArrayLike, name: str, *, positive: bool = False,
@@ -266,6 +270,13 @@ def _row_dot(X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.float
     return np.einsum("ij,ij->i", X, Y)
 
 
+def _components(X: NDArray[np.float64]):
+    """x, y, z of one point (as floats) or of (N, 3) rows (as (N,) views)."""
+    if X.ndim == 1:
+        return float(X[0]), float(X[1]), float(X[2])
+    return X[:, 0], X[:, 1], X[:, 2]
+
+
 def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
                      r: float | NDArray[np.float64]):
     """Both roots of |f + t·d̂|² = r² in the Ray Tracing Gems ch. 7 form, unchecked.
@@ -295,15 +306,18 @@ def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
     miss_squared : (N,) float
         |f − (f·d̂)d̂|², the squared distance at which the ray passes the centre.
     """
-    if f.ndim == 1:
-        half_b = d @ f
-        f_length = np.sqrt(f @ f)
-    else:
-        half_b = _row_dot(f, d)
-        f_length = np.sqrt(_row_dot(f, f))
-    closest_offset = np.multiply(half_b[:, None], d)
-    np.subtract(f, closest_offset, out=closest_offset)
-    miss_squared = _row_dot(closest_offset, closest_offset)
+    # Component by component: NumPy's (N, 1) × (N, 3) broadcasting runs an inner loop
+    # of length 3 and is several times slower than three loops of length N.
+    dx, dy, dz = d[:, 0], d[:, 1], d[:, 2]
+    fx, fy, fz = _components(f)
+    # The same order of operations for one eye and for one eye per ray, so that many
+    # rays give to the last digit what single calls give.
+    f_length = np.sqrt(fx * fx + fy * fy + fz * fz)
+    half_b = fx * dx + fy * dy + fz * dz
+    offset_x = fx - half_b * dx
+    offset_y = fy - half_b * dy
+    offset_z = fz - half_b * dz
+    miss_squared = offset_x * offset_x + offset_y * offset_y + offset_z * offset_z
     delta = r * r - miss_squared
     # (|f| − r)(|f| + r) rather than |f|² − r²: exact when the eye is on the sphere.
     c = (f_length - r) * (f_length + r)
@@ -360,7 +374,7 @@ def perpendicular_ray(P: ArrayLike, plane: PlaneLike) -> tuple[Vector, NDArray[n
     sign = np.where(a_plus < 0, -1.0, 1.0)
     # + 0.0 turns the −0.0 components of a flipped normal into 0.0 for display.
     v = sign[:, None] * unit_normal + 0.0
-    a = sign * a_plus
+    a = sign * a_plus + 0.0  # + 0.0: a point on the plane has distance +0, not −0
     return _shape_back(v, single), _shape_back(a, single)
 
 
@@ -832,7 +846,8 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     exact ones up to distance/radius = 10¹⁰.
 
     A ray is "tangent" when it passes the centre within ``TOL.tangent·r +
-    TOL.rounding·|E − centre|`` of the radius (see :class:`course.tolerances.Tolerances`);
+    TOL.rounding·s`` of the radius, s the largest of |E − centre| and the coordinates of E
+    and the centre (see :class:`course.tolerances.Tolerances`);
     it then reports t1 = t2 = the parameter of its closest approach.
 
     Parameters
@@ -866,6 +881,7 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     one_eye = eyes[1]
     d_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
 
+    centre_scale = float(np.max(np.abs(centre_point)))
     t1 = np.empty(count)
     t2 = np.empty(count)
     t_visible = np.empty(count)
@@ -877,7 +893,7 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     for start in range(0, count, _RAYS_PER_BLOCK):
         block = slice(start, start + _RAYS_PER_BLOCK)
         eye = eyes[0][0] if one_eye else eyes[0][block]
-        _intersect_block(eye - centre_point, eye, d_rows[block], radius,
+        _intersect_block(eye - centre_point, eye, d_rows[block], radius, centre_scale,
                          t1[block], t2[block], t_visible[block], discriminant[block],
                          code[block], P1[block], P2[block])
     case = _CASE_NAMES[code]
@@ -890,24 +906,30 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
 _RAYS_PER_BLOCK = 16384
 
 
-def _intersect_block(f, eye, d, radius, t1, t2, t_visible, discriminant, code, P1, P2) -> None:
+def _intersect_block(f, eye, d, radius, centre_scale, t1, t2, t_visible, discriminant, code,
+                     P1, P2) -> None:
     """intersect_ray_sphere for one block of rays, writing into the output slices."""
     delta, near, far, _ = ray_sphere_roots(f, d, radius)
-    f_length = np.sqrt(f @ f) if f.ndim == 1 else np.sqrt(_row_dot(f, f))
-    band = TOL.tangent * radius + TOL.rounding * f_length
+    # Rounding grows with the distance |f| and with the coordinates the ray was built from.
+    fx, fy, fz = _components(f)
+    f_length = np.sqrt(fx * fx + fy * fy + fz * fz)
+    eye_scale = np.max(np.abs(eye), axis=-1)
+    input_scale = np.maximum(f_length, np.maximum(centre_scale, eye_scale))
+    band = TOL.tangent * radius + TOL.rounding * input_scale
     # |miss distance − r| ≤ band, written for Δ = r² − miss²: −band(2r + band) ≤ Δ ≤ band(2r − band).
     two = delta > band * (2 * radius - band)
     tangent = (delta >= -band * (2 * radius + band)) & ~two
-    closest = -(d @ f) if f.ndim == 1 else -_row_dot(f, d)
+    closest = -(fx * d[:, 0] + fy * d[:, 1] + fz * d[:, 2])
     t1[:] = np.where(two, near, np.nan)
     t2[:] = np.where(two, far, np.nan)
     t1[tangent] = closest[tangent]
     t2[tangent] = closest[tangent]
     code[:] = 2 * two + tangent
     t_visible[:] = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
-    np.multiply(t1[:, None], d, out=P1)
+    for axis in range(3):
+        np.multiply(t1, d[:, axis], out=P1[:, axis])
+        np.multiply(t2, d[:, axis], out=P2[:, axis])
     P1 += eye
-    np.multiply(t2[:, None], d, out=P2)
     P2 += eye
     discriminant[:] = 4.0 * delta
     discriminant[tangent] = 0.0

@@ -43,17 +43,21 @@ class Tolerances:
         Ray Tracing Gems form for a nearby sphere (≈ 1e-16 r) and far below the
         1e-5·r offsets a lecturer would draw on purpose.
     rounding : float
-        Relative rounding error of computing the ray's closest approach
-        f − (f·d̂)d̂ from f = E − centre in float64. The tangent band grows by
-        ``rounding · |f|`` so that a ray built to graze a sphere 10¹⁰ radii away
-        still reports "tangent" instead of a coin toss between "two" and "none".
+        Relative rounding error of the ray's closest approach to the centre. Measured
+        against mpmath: computing |f − (f·d̂)d̂| from f = E − centre in float64 errs by
+        < 1·EPS·|f|, and rounding the inputs of a ray built to graze moves it by
+        < 0.9·EPS·|f|. The tangent band grows by ``rounding`` times the size of the
+        inputs (|f| and the coordinates of E and the centre), so that a ray built to
+        graze a sphere 10¹⁰ radii away still reports "tangent"; 2·EPS covers both and
+        keeps that band (4.4e-6·r at 10¹⁰ radii) below the 1e-5·r offsets that must
+        report "two" or "none".
     """
 
     degenerate: float = 64 * EPS
     parallel: float = 1e-12
     on_plane: float = 1e-12
     tangent: float = 1e-9
-    rounding: float = 16 * EPS
+    rounding: float = 2 * EPS
 
 
 TOL = Tolerances()
