@@ -417,33 +417,38 @@ def format_table(results: Iterable[Measurement]) -> str:
     return "\n".join(lines)
 
 
-def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (11.0, 3.4), dpi: int = 100):
+def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (11.0, 3.6), dpi: int = 100):
     """Three panels against distance/radius: worst ulp, radii off the surface, false misses.
 
-    One colour per method; solid lines float64, dashed float32. Returns the matplotlib
-    figure.
+    One colour per method; solid lines float64, dashed float32. The slide formula is drawn
+    wide and pale under the stable quadratic, so that both show where they coincide.
+    Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     figure, axes = plt.subplots(1, 3, figsize=figsize, dpi=dpi, layout="constrained")
     panels = [("worst error of t (ulp)", lambda m: m.worst_ulp, "log"),
               ("hit point off the surface (radii)", lambda m: m.worst_radii_off, "log"),
               ("true hits reported as misses", lambda m: m.false_misses / max(m.hits, 1), "linear")]
-    colours = dict(zip(METHODS, ("tab:red", "tab:orange", "tab:blue")))
+    looks = {"slide formula": dict(color="tab:red", linewidth=5, alpha=0.35),
+             "stable quadratic": dict(color="tab:orange", linewidth=1.5),
+             "Ray Tracing Gems": dict(color="tab:blue", linewidth=1.5)}
+    styles = {"float64": "-", "float32": "--"}
     for axis, (title, value, scale) in zip(axes, panels):
         for method in METHODS:
-            for dtype, style in (("float64", "-"), ("float32", "--")):
+            for dtype, style in styles.items():
                 rows = [m for m in results if m.method == method and m.dtype == dtype]
-                if not rows:
-                    continue
-                axis.plot([m.distance_over_radius for m in rows], [value(m) for m in rows],
-                          style, color=colours[method], marker="o", markersize=3,
-                          label=f"{method}, {dtype}")
+                if rows:
+                    axis.plot([m.distance_over_radius for m in rows], [value(m) for m in rows],
+                              style, marker="o", markersize=3, **looks[method])
         axis.set_xscale("log")
         axis.set_yscale(scale)
         axis.set_xlabel("distance / radius")
         axis.set_title(title, fontsize=10)
         axis.grid(True, which="major", alpha=0.3)
     axes[2].yaxis.set_major_formatter(plt.FuncFormatter(lambda y, _: f"{y:.0%}"))
-    axes[0].legend(fontsize=7, loc="upper left")
+    handles = [Line2D([], [], **looks[method], label=method) for method in METHODS]
+    handles += [Line2D([], [], color="grey", linestyle=style, label=dtype) for dtype, style in styles.items()]
+    axes[0].legend(handles=handles, fontsize=7, loc="upper left", handlelength=3)
     return figure
