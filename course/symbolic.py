@@ -226,8 +226,8 @@ class PerspectiveProjection:
     t : Expr
         The closed form |h|·l·|s·û − m·p| / (|s|·|s + l·m|): not linear in l unless m = 0.
     proof : Matrix
-        (Q₁ − P₁) − h·l·(s·û − m·p)/(s·(s + l·m)), simplified: exactly the zero vector,
-        so t = |Q₁ − P₁| is the closed form.
+        The numerators of (Q₁ − P₁) − h·l·(s·û − m·p)/(s·(s + l·m)) over one
+        denominator, expanded: exactly the zero vector, so t = |Q₁ − P₁| is the closed form.
     t_limit : Expr
         lim t(l) for l → ∞ (when m·s > 0): the distance from P₁ to the vanishing point.
     vanishing_point : Matrix
@@ -273,8 +273,8 @@ def perspective_projection() -> PerspectiveProjection:
     p_length, q_length = sp.symbols("|p| |q|", positive=True)
     a_times_v = (a_general.subs(dict(zip((v_x, v_y, v_z), p / p_length))) * p / p_length)
     b_times_w = (b_general.subs(dict(zip((w_x, w_y, w_z), q / q_length))) * q / q_length)
-    P1 = camera + a_times_v.applyfunc(sp.cancel)
-    Q1 = camera + b_times_w.applyfunc(sp.cancel)
+    P1 = camera + a_times_v.applyfunc(sp.together)
+    Q1 = camera + b_times_w.applyfunc(sp.together)
     difference = Q1 - P1
     t_squared = difference.dot(difference)
 
@@ -284,7 +284,10 @@ def perspective_projection() -> PerspectiveProjection:
     image_direction = s * u - m * p
     t_closed = sp.Abs(h_value) * l * norm(image_direction) / (sp.Abs(s) * sp.Abs(s + l * m))
     # Q₁ − P₁ = h·l·(s·û − m·p) / (s·(s + l·m)) as vectors, hence t = |Q₁ − P₁| above.
-    proof = (difference - h_value * l * image_direction / (s * (s + l * m))).applyfunc(sp.cancel)
+    # Over one denominator the difference is a polynomial identity in its numerator,
+    # which expanding proves much faster than cancelling the rational function.
+    proof = (difference - h_value * l * image_direction / (s * (s + l * m))).applyfunc(
+        lambda component: sp.expand(sp.numer(sp.together(component))))
 
     # For m·s > 0 the image grows towards a finite limit; write t without |·| there.
     s_sym, m_sym, h_sym, K = sp.symbols("s m h K", positive=True)
