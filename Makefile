@@ -3,7 +3,7 @@
 VENV ?= .venv
 ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 
-.PHONY: setup lab test benchmark
+.PHONY: setup lab test benchmark exercises
 
 setup:
 	bash scripts/setup.sh
@@ -17,3 +17,7 @@ test: setup
 benchmark:
 	EXTRAS=test,benchmark bash scripts/setup.sh
 	$(VENV)/bin/python benchmarks/run_all.py
+
+# Lecturers: regenerate the student and solution notebooks from exercises/source/.
+exercises: setup
+	$(VENV)/bin/python -m course.exercises build

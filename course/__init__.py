@@ -11,6 +11,10 @@ figures
     PyVista scenes of planes, rays, cameras and spheres.
 tolerances
     The one home for numerical tolerances.
+checks
+    The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet".
+exercises
+    ``python -m course.exercises build``: student and solution notebooks from one source.
 
 Importing ``course`` loads nothing heavy; import the module you need.
 """
