@@ -400,16 +400,14 @@ def test_many_rays_equal_single_calls_row_by_row(scenes, one_eye):
     many = intersect_ray_sphere(E, v, centre, r)
     assert many.case.shape == many.t1.shape == many.t_visible.shape == (len(scenes),)
     assert many.P1.shape == many.P2.shape == (len(scenes), 3)
-    # Equal up to the order of summation in a dot product (a few ulp).
+    # Row by row the same digits: assert_array_equal treats NaN as equal to NaN.
     for row in range(len(scenes)):
         one = intersect_ray_sphere(E if one_eye else E[row], v[row], centre, r)
         assert many.case[row] == one.case
         for field in ("t1", "t2", "t_visible", "discriminant"):
-            np.testing.assert_allclose(getattr(many, field)[row], getattr(one, field),
-                                       rtol=8 * EPS, atol=0)
-        size = 8 * EPS * (np.abs(E).max() + np.abs(many.t2[row]) + 1)
-        np.testing.assert_allclose(many.P1[row], one.P1, rtol=8 * EPS, atol=size)
-        np.testing.assert_allclose(many.P2[row], one.P2, rtol=8 * EPS, atol=size)
+            np.testing.assert_array_equal(getattr(many, field)[row], getattr(one, field))
+        np.testing.assert_array_equal(many.P1[row], one.P1)
+        np.testing.assert_array_equal(many.P2[row], one.P2)
 
 
 def test_hit_count_matches_the_solid_angle_of_the_sphere():
