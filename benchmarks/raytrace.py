@@ -299,7 +299,7 @@ def run_course(scene, width, height, repeats):
     return dict(best, cpu=cpu, peak=peak, image=image)
 
 
-def run_python(scene, width, height, sample, image):
+def run_python(scene, width, height, sample, image, repeats):
     rng = np.random.default_rng(SEED)
     rows = rng.integers(0, height, sample)
     cols = rng.integers(0, width, sample)
@@ -316,8 +316,8 @@ def run_python(scene, width, height, sample, image):
         for row, col in zip(rows.tolist(), cols.tolist()):
             pixels.append(tracer.pixel(row, col))
 
-    primary_time = best_time(primary_only, 1)
-    full_time = best_time(full, 1)
+    primary_time = best_time(primary_only, repeats)
+    full_time = best_time(full, repeats)
     difference = np.max(np.abs(np.array(pixels) - image[rows, cols]), axis=1)
     # Where a hit lies on a checker line, rounding may pick either square.
     points = rt.trace(scene, width, height).points[rows, cols]
@@ -330,7 +330,7 @@ def run_python(scene, width, height, sample, image):
                 differ_off_lines=int(np.count_nonzero((difference > 1e-12) & ~on_line)))
 
 
-def run_pyvista(scene, width, height, sample, mesh):
+def run_pyvista(scene, width, height, sample, mesh, repeats):
     import pyvista as pv
 
     surface = pv.wrap(mesh)
@@ -342,16 +342,18 @@ def run_pyvista(scene, width, height, sample, mesh):
     surface.ray_trace(E, E + far * directions[0])  # builds its locator
     points = np.full((sample, 3), np.nan)
     cells = np.full(sample, -1)
-    start = time.perf_counter()
-    for i, d in enumerate(directions):
-        # first_point=True sometimes returns the far side of a sphere (the OBB tree does
-        # not sort its hits), so take the nearest of all hits.
-        hit_points, hit_cells = surface.ray_trace(E, E + far * d)
-        if len(hit_points):
-            nearest = int(np.argmin(np.linalg.norm(hit_points - E, axis=1)))
-            points[i] = hit_points[nearest]
-            cells[i] = hit_cells[nearest]
-    elapsed = time.perf_counter() - start
+
+    def trace_sample():
+        for i, d in enumerate(directions):
+            # first_point=True sometimes returns the far side of a sphere (the OBB tree
+            # does not sort its hits), so take the nearest of all hits.
+            hit_points, hit_cells = surface.ray_trace(E, E + far * d)
+            if len(hit_points):
+                nearest = int(np.argmin(np.linalg.norm(hit_points - E, axis=1)))
+                points[i] = hit_points[nearest]
+                cells[i] = hit_cells[nearest]
+
+    elapsed = best_time(trace_sample, repeats)
     return dict(primary_rate=sample / elapsed, points=points, cells=cells, directions=directions,
                 origin=E)
 
@@ -380,7 +382,7 @@ def run_trimesh(scene, width, height, mesh, owners, repeats):
     def full():
         return mesh_render(scene, intersector, mesh, owners, origins, directions, bounce=True)
 
-    full_time = best_time(full, 1)
+    full_time = best_time(full, repeats)
     return dict(primary_rate=len(directions) / primary_time, full=full_time, worst=worst,
                 disagree=disagree, image=full().reshape(height, width, 3))
 
@@ -463,9 +465,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{os.getloadavg()[0]:.1f} at the start")
 
     ours = run_course(scene, width, height, args.repeats)
-    python = run_python(scene, width, height, args.python_sample, ours["image"])
+    python = run_python(scene, width, height, args.python_sample, ours["image"], args.repeats)
     mesh, owners = scene_mesh(scene, args.subdivisions)
-    pyvista = run_pyvista(scene, width, height, args.pyvista_sample, mesh)
+    pyvista = run_pyvista(scene, width, height, args.pyvista_sample, mesh, args.repeats)
     pv_index = np.where(pyvista["cells"] >= 0, owners[np.maximum(pyvista["cells"], 0)], -1)
     pv_worst, pv_disagree = hit_error_summary(scene, pyvista["origin"], pyvista["directions"],
                                               pyvista["points"], pv_index)
@@ -499,8 +501,8 @@ def main(argv: list[str] | None = None) -> int:
           f"CPU time {ours['cpu']['full']:.3f} s; 2 threads {ours['two_threads']:.3f} s")
     print(f"course.raytrace 640×360 full render: {ours['small']:.3f} s (goal ≤ 0.1 s), "
           f"CPU time {ours['cpu']['small']:.3f} s")
-    print("(times are the best of several runs; wall-clock times grow when other work shares "
-          "the cores, CPU times much less)")
+    print(f"(every time is the best of {args.repeats} runs; wall-clock times grow when other work "
+          "shares the cores, CPU times much less)")
     print(f"course.raytrace peak memory during a {width}×{height} render (tracemalloc): "
           f"{ours['peak'] / 1e6:.0f} MB (goal ≤ 2 GB); the image alone is "
           f"{ours['image'].nbytes / 1e6:.0f} MB")
