@@ -15,7 +15,7 @@ prints that gap and how many rays the two disagree on (near the silhouette).
 Run with the benchmark extra installed (trimesh, embreex)::
 
     .venv/bin/python benchmarks/ray_sphere.py
-    .venv/bin/python benchmarks/ray_sphere.py --width 640 --height 360 --repeats 3
+    .venv/bin/python benchmarks/ray_sphere.py --quick     # 640×360, 3 repeats
 """
 
 from __future__ import annotations
@@ -30,7 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
 
 from course.numeric import intersect_ray_sphere  # noqa: E402
 
@@ -132,7 +134,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--subdivisions", type=int, default=5,
                         help="icosphere subdivisions of the trimesh sphere (5: 20480 faces)")
+    parser.add_argument("--quick", action="store_true", help="640×360 rays, 3 repeats")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.width, args.height, args.repeats = 640, 360, 3
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     result = run(args.width, args.height, args.repeats, args.subdivisions)
 
