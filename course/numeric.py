@@ -253,7 +253,9 @@ def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.flo
 
     Parameters
     ----------
-    origins, directions : (N, 3) float
+    origins : (N, 3) or (1, 3) float
+        One origin per ray, or one row shared by every ray.
+    directions : (N, 3) float
     normal : (3,) float
         n = (A, B, C).
     D : float
@@ -290,8 +292,8 @@ def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
 
     Parameters
     ----------
-    f : (3,) or (N, 3) float
-        E − centre: one eye for every ray, or one per ray.
+    f : (3,), (1, 3) or (N, 3) float
+        E − centre: one eye for every ray (a (1, 3) row broadcasts too), or one per ray.
     d : (N, 3) float
         Unit ray directions d̂ (= v̂).
     r : float or (N,) float
