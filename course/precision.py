@@ -51,6 +51,7 @@ __all__ = [
     "ExactRoots",
     "Measurement",
     "rays_at_distance",
+    "slide_coefficients",
     "slide_formula",
     "stable_quadratic",
     "ray_tracing_gems",
@@ -220,7 +221,8 @@ def _unit(v: NDArray) -> NDArray:
     return v / np.sqrt(np.sum(v * v, axis=1))[:, None]
 
 
-def _slide_coefficients(rays: RayBatch):
+def slide_coefficients(rays: RayBatch):
+    """The lecture's a = v̂·v̂, b = 2 v̂·f, c = f·f − r² (f = E − centre), in the rays' type."""
     v_hat = _unit(rays.v)
     f = rays.E - rays.centre
     a = np.sum(v_hat * v_hat, axis=1)
@@ -231,7 +233,7 @@ def _slide_coefficients(rays: RayBatch):
 
 def slide_formula(rays: RayBatch) -> Roots:
     """t = −b/2a ± √(b² − 4ac)/2a, with a, b, c as derived, in the rays' own type."""
-    a, b, c = _slide_coefficients(rays)
+    a, b, c = slide_coefficients(rays)
     discriminant = b * b - 4 * a * c
     with np.errstate(invalid="ignore"):
         root = np.sqrt(discriminant)
@@ -242,7 +244,7 @@ def slide_formula(rays: RayBatch) -> Roots:
 
 def stable_quadratic(rays: RayBatch) -> Roots:
     """The slide's a, b, c and b² − 4ac, with roots q/a and c/q, q = −(b + sign(b)√(b² − 4ac))/2."""
-    a, b, c = _slide_coefficients(rays)
+    a, b, c = slide_coefficients(rays)
     discriminant = b * b - 4 * a * c
     with np.errstate(invalid="ignore", divide="ignore"):
         q = -(b + np.copysign(np.sqrt(discriminant), b)) / 2
