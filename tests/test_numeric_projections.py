@@ -55,6 +55,13 @@ ORTHOGONAL_RTOL = 1e6 * EPS
 PERSPECTIVE_RTOL = 1e9 * EPS
 #: Exact-reference checks use integer scenes (|coordinates| ≤ 20): only a few roundings.
 EXACT_RTOL = 1e3 * EPS
+#: Vanishing points are compared only for |n̂·û| above this: a direction closer to parallel
+#: to the screen puts V more than 10³ screen distances away, where the divide by n̂·û makes
+#: the relative tolerances above meaningless.
+MIN_SCREEN_COSINE = 1e-3
+#: In-plane directions are built as u − (u·n̂)n̂ and used only when at least this long, so
+#: that rounding in the subtraction stays far below ORTHOGONAL_RTOL relative to it.
+MIN_IN_PLANE_LENGTH = 1e-3
 
 
 def scale_of(*values) -> float:
@@ -164,7 +171,7 @@ def test_vanishing_point_agrees_with_the_derivation(lambdified, scene):
     h = -(normal @ camera + screen[3])
     # Only directions that run away from the camera, not nearly parallel to the screen,
     # have a vanishing point near the picture.
-    assume(h * (normal @ u) > 1e-3 * np.linalg.norm(normal) * abs(h))
+    assume(h * (normal @ u) > MIN_SCREEN_COSINE * np.linalg.norm(normal) * abs(h))
     V = vanishing_point(u, camera, screen)
     derived = np.ravel(lambdified["vanishing_point"](*P, *screen, *u, l, *camera))
     assert_close(V, derived, PERSPECTIVE_RTOL, camera, screen, V)
@@ -326,7 +333,7 @@ def test_projected_length_is_the_distance_between_the_images(P, u, l, plane):
 def test_projected_length_is_l_when_u_lies_in_the_plane(P, u, l, plane):
     unit_normal = Plane(*plane).unit_normal
     in_plane = u - (u @ unit_normal) * unit_normal
-    assume(np.linalg.norm(in_plane) > 1e-3)
+    assume(np.linalg.norm(in_plane) > MIN_IN_PLANE_LENGTH)
     _, _, t = project_segment_onto_plane(P, in_plane, l, plane)
     assert t == pytest.approx(l, rel=ORTHOGONAL_RTOL, abs=0)
 
@@ -391,7 +398,8 @@ def test_perspective_length_tends_to_the_vanishing_point():
     limit = np.linalg.norm(V - P1[0])
     assert np.all(np.diff(t) > 0) and np.all(t < limit)
     assert np.all(np.diff(t[:3]) < np.diff(l[:3]) * t[0] / l[0])  # concave: not linear
-    assert t[-1] == pytest.approx(limit, rel=1e-8)  # |t − limit| ∝ 1/l = 1e-9
+    # t(l) = limit·l/(l + s/m) here, so |t − limit|/limit = (s/m)/(l + s/m) ≈ 4·10⁻⁹ at l = 10⁹.
+    assert t[-1] == pytest.approx(limit, rel=1e-8)
 
 
 # --------------------------------------------------------------------------------------
@@ -536,6 +544,66 @@ def test_camera_on_screen_is_found_in_one_row_of_many():
     cameras = np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 1.0]])
     with pytest.raises(ValueError, match=r"camera lies on its screen .*\(row 1\)"):
         perspective_project_point(np.array([[0.0, 0.0, 2.0]] * 2), cameras, SCREEN_Z1)
+
+
+# --------------------------------------------------------------------------------------
+# The thresholds of course.tolerances, seen from outside
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("factor, accepted", [(0.5, False), (1e3, True)], ids=["inside", "outside"])
+def test_camera_on_screen_threshold_is_TOL_on_plane(factor, accepted):
+    """A camera counts as on its screen when closer than TOL.on_plane × the scene size (1 here)."""
+    distance = factor * TOL.on_plane
+    call = lambda: perspective_project_point([0.5, 0.5, 1.0], CAMERA, (0.0, 0.0, 1.0, -distance))
+    if accepted:
+        np.testing.assert_allclose(call(), [0.5 * distance, 0.5 * distance, distance], rtol=EXACT_RTOL)
+    else:
+        with pytest.raises(ValueError, match="camera lies on its screen"):
+            call()
+
+
+@pytest.mark.parametrize("factor, accepted", [(0.5, False), (1e3, True)], ids=["inside", "outside"])
+def test_parallel_ray_threshold_is_TOL_parallel(factor, accepted):
+    """A ray counts as parallel to the screen when |n̂·v̂| < TOL.parallel."""
+    cosine = factor * TOL.parallel
+    P = np.array([np.sqrt(1.0 - cosine**2), 0.0, cosine])
+    call = lambda: perspective_project_point(P, CAMERA, SCREEN_Z1)
+    if accepted:
+        # Similar triangles: P₁ = P/z₀ on the screen z = 1.
+        np.testing.assert_allclose(call(), P / cosine, rtol=1e-6)  # P/z₀ is itself rounded in z₀
+    else:
+        with pytest.raises(ValueError, match="parallel to the screen"):
+            call()
+
+
+# --------------------------------------------------------------------------------------
+# Scale: a plane times any factor is the same plane, u times any factor the same direction
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("factor", [1e-100, 1e-20, 1.0, 1e20, 1e200],
+                         ids=["1e-100", "1e-20", "1", "1e20", "1e200"])
+def test_plane_times_any_factor_is_the_same_plane(factor):
+    """(k·A, k·B, k·C, k·D) is the plane x = 1 for every k ≠ 0: P₁ = (1, 2, 3) for P = (4, 2, 3)."""
+    plane = tuple(factor * c for c in (1.0, 0.0, 0.0, -1.0))
+    np.testing.assert_allclose(project_point_onto_plane([4.0, 2.0, 3.0], plane), [1.0, 2.0, 3.0],
+                               rtol=0, atol=EXACT_RTOL)
+
+
+@pytest.mark.parametrize("factor", [1e-200, 1e-20, 1.0, 1e20, 1e200],
+                         ids=["1e-200", "1e-20", "1", "1e20", "1e200"])
+def test_u_times_any_factor_is_the_same_direction(factor):
+    """u is normalised, so l stays the length: t = l for u = factor·(1, 0, 0) in the plane z = 0."""
+    _, Q1, t = project_segment_onto_plane([0.0, 0.0, 1.0], [factor, 0.0, 0.0], 2.0, PLANE_Z0)
+    np.testing.assert_allclose(Q1, [2.0, 0.0, 0.0], rtol=0, atol=EXACT_RTOL)
+    assert t == pytest.approx(2.0, rel=EXACT_RTOL)
+
+
+def test_far_point_in_perspective_keeps_its_direction():
+    """P = (10²⁰⁰, 0, 10²⁰⁰) is seen along (1, 0, 1): on the screen z = 1 at P₁ = (1, 0, 1)."""
+    P1 = perspective_project_point([1e200, 0.0, 1e200], CAMERA, SCREEN_Z1)
+    np.testing.assert_allclose(P1, [1.0, 0.0, 1.0], rtol=0, atol=EXACT_RTOL)
 
 
 def test_numeric_names_its_public_api():
