@@ -11,9 +11,11 @@ The view follows the figure backend (see :func:`backend`):
 * ``"static"`` (the default, used by the tests and nbval): the plotter renders
   off-screen and the view is an ``ipywidgets.Image`` that receives a new PNG after
   every move;
-* ``"trame"``, ``"server"`` or ``"client"`` (trame-pyvista): the view is the trame
-  viewer, which the student can also rotate and zoom with the mouse; a move pushes
-  the changed meshes to it.
+* ``"trame"``, ``"server"`` or ``"client"`` (trame-pyvista): the figures of
+  :mod:`course.figures` rotate and zoom with the mouse. The explorers can show
+  themselves in the trame viewer too (:data:`LIVE_EXPLORERS`), but that view is
+  off for now: in headless testing it went black once the sliders moved the
+  meshes, so explorers keep the static view under every backend.
 
 The same notebook cell works under every backend::
 
@@ -29,6 +31,7 @@ slider position shows::
 
 from __future__ import annotations
 
+import asyncio
 import html
 import io
 import os
@@ -66,6 +69,14 @@ _KNOWN_BACKENDS = ("static", "html", *LIVE_BACKENDS)
 
 #: Fixed window size, so that stored outputs and screenshots do not depend on the screen.
 WINDOW_SIZE = (640, 480)
+#: Whether explorers show themselves in the trame viewer under a live backend.
+#: Off: in headless testing (JupyterLab, EGL, no GPU) the trame view of an explorer
+#: drew its first frame correctly but went black once the sliders moved the meshes,
+#: so under a live backend the explorers keep the static view (their sliders and
+#: numbers work the same) while the figures of course.figures rotate in trame.
+LIVE_EXPLORERS = False
+#: How long a change may wait for the trame server's render thread before failing.
+RENDER_TIMEOUT_SECONDS = 30.0
 #: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
 MULTI_SAMPLES = 0
 
@@ -166,6 +177,16 @@ def _frame_for_normal(normal: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.column_stack([first, second, n_hat])
 
 
+def _overwrite_points(mesh, points: NDArray[np.float64]) -> None:
+    """Write new coordinates into the mesh's existing point array (same size, in place).
+
+    The array and its buffer on the graphics card stay the same objects; only their
+    contents change, which is the cheapest update and the one every view handles.
+    """
+    mesh.points[:] = points
+    mesh.GetPoints().Modified()
+
+
 class _Marker:
     """A small sphere that marks a point; moving it overwrites the mesh's points."""
 
@@ -180,7 +201,7 @@ class _Marker:
         if point is None:
             self.actor.SetVisibility(False)
             return
-        self.mesh.points = self.template.points + np.asarray(point, dtype=float)
+        _overwrite_points(self.mesh, self.template.points + np.asarray(point, dtype=float))
         self.actor.SetVisibility(True)
 
 
@@ -199,7 +220,7 @@ class _Segment:
         if start is None or end is None:
             self.actor.SetVisibility(False)
             return
-        self.mesh.points = np.array([start, end], dtype=float)
+        _overwrite_points(self.mesh, np.array([start, end], dtype=float))
         self.actor.SetVisibility(True)
 
 
@@ -217,7 +238,7 @@ class _PlanePatch:
 
     def move_to(self, plane: numeric.Plane, centre: ArrayLike) -> None:
         rotation = _frame_for_normal(plane.normal)
-        self.mesh.points = self.template.points @ rotation.T + np.asarray(centre, dtype=float)
+        _overwrite_points(self.mesh, self.template.points @ rotation.T + np.asarray(centre, dtype=float))
 
 
 @dataclass
@@ -259,7 +280,7 @@ class _Labels:
         parked = np.array([1e6, 1e6, 1e6])
         rows = [np.asarray(positions.get(name), dtype=float) if positions.get(name) is not None
                 else parked for name in self.names]
-        self.cloud.points = np.array(rows)
+        _overwrite_points(self.cloud, np.array(rows))
 
 
 # --------------------------------------------------------------------------------------
@@ -313,7 +334,9 @@ class Explorer:
 
         self.title = title
         self.parts = dict(parts)
-        self.backend = backend(backend_name)
+        chosen = backend(backend_name)
+        # See LIVE_EXPLORERS: under a live backend the explorer keeps its static view.
+        self.backend = chosen if LIVE_EXPLORERS or chosen == "static" else "static"
         self.plotter = plotter
         self._draw = draw
         self._number_labels = dict(number_labels)
@@ -329,6 +352,7 @@ class Explorer:
         self.numbers: dict = {}
         self._holding = False
         self._live_viewer = None
+        self._render_loop = None
         self.view = self._make_view()
         self.update()
         for slider in self.sliders.values():
@@ -353,25 +377,43 @@ class Explorer:
                 f"the {self.backend!r} backend needs trame-pyvista: "
                 "pip install 'pyvista[jupyter]', or use the 'static' backend"
             ) from None
+        from trame_pyvista import jupyter as trame_jupyter
+
         skip_vtk_wasm()
-        # One off-screen render first, so that the viewer opens on a finished picture.
-        self.plotter.screenshot(return_img=True)
         shown = show_trame(self.plotter, mode=self.backend)
         self._live_viewer = shown.viewer
+        # Inside a kernel the trame server renders on a thread of its own. An OpenGL
+        # context must not be used from two threads, so every later change of the
+        # scene and every render is handed to that thread (see _on_render_thread).
+        self._render_loop = trame_jupyter._server_event_loop
         return shown
+
+    def _on_render_thread(self, work: Callable[[], object]):
+        """Run ``work`` on the thread that renders this scene and return its result."""
+        if self._render_loop is None:
+            return work()
+
+        async def run():
+            return work()
+
+        return asyncio.run_coroutine_threadsafe(run(), self._render_loop).result(
+            timeout=RENDER_TIMEOUT_SECONDS)
 
     def _refresh_view(self) -> None:
         if self.backend == "static":
             self.view.value = self.png()
         else:
-            self._live_viewer.update()
+            self._on_render_thread(self._live_viewer.update)
 
     def png(self) -> bytes:
         """Render the scene and return it as PNG bytes (what the static view shows)."""
         from PIL import Image
 
-        self.plotter.render()
-        pixels = self.plotter.screenshot(return_img=True)
+        def render():
+            self.plotter.render()
+            return self.plotter.screenshot(return_img=True)
+
+        pixels = self._on_render_thread(render)
         buffer = io.BytesIO()
         # Level 1: an update must stay fast; the image is shown, not stored.
         Image.fromarray(pixels).save(buffer, format="png", compress_level=1)
@@ -391,7 +433,8 @@ class Explorer:
         dict
             The new :attr:`numbers`.
         """
-        self.numbers = self._draw(self.values())
+        values = self.values()
+        self.numbers = self._on_render_thread(lambda: self._draw(values))
         self.readout.value = self._readout_html()
         self._refresh_view()
         return self.numbers
@@ -451,7 +494,7 @@ class Explorer:
             slider.close()
         self.readout.close()
         self.widget.close()
-        self.plotter.close()
+        self._on_render_thread(self.plotter.close)
 
     # -- display in a notebook -----------------------------------------------------
 
@@ -766,7 +809,7 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
         radius_now = values["r"]
         # The sphere is the largest mesh: rewrite its points only when r moves.
         if radius_now != drawn_radius[0]:
-            sphere_mesh.points = unit_sphere.points * radius_now + centre_point
+            _overwrite_points(sphere_mesh, unit_sphere.points * radius_now + centre_point)
             drawn_radius[0] = radius_now
         eye = centre_point + values["distance"] * back
         across, upward = np.radians(values["aim_right"]), np.radians(values["aim_up"])

@@ -253,3 +253,13 @@ def test_explorers_follow_the_figures_switch():
 def test_unknown_backend_named():
     with pytest.raises(ValueError, match="unknown figure backend 'matplotlib'"):
         interactive.backend("matplotlib")
+
+
+def test_explorer_keeps_static_view_under_live_backend():
+    # LIVE_EXPLORERS is off: the trame view of an explorer is not trusted yet.
+    explorer = interactive.explore_point_onto_plane(backend="trame")
+    try:
+        assert explorer.backend == "static"
+        assert explorer.view.value[:8] == b"\x89PNG\r\n\x1a\n"
+    finally:
+        explorer.close()
