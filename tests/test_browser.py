@@ -183,11 +183,19 @@ def browser(chromium_path):
             launched.close()
 
 
+def _shows_3d_figure(cell: dict) -> bool:
+    """A code cell that calls course.figures and stores the picture of a PyVista scene."""
+    source = "".join(cell.get("source", ""))
+    if cell["cell_type"] != "code" or "figures." not in source:
+        return False
+    return any("image/png" in output.get("data", {}) for output in cell.get("outputs", []))
+
+
 def _lecture_notebook_with_figure() -> Path | None:
     """The first lecture notebook (before 08) that shows a 3D figure, if one exists."""
     for path in sorted((ROOT / "notebooks").glob("0[0-7]_*.ipynb")):
-        text = path.read_text(encoding="utf-8")
-        if "figures." in text and ".show()" in text:
+        cells = json.loads(path.read_text(encoding="utf-8"))["cells"]
+        if any(_shows_3d_figure(cell) for cell in cells):
             return path
     return None
 
@@ -200,9 +208,19 @@ def _notebooks_to_open() -> list[Path]:
     return chosen
 
 
+def _menu(page, menu: str, item: str) -> None:
+    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(f"^{menu}$")).click()
+    page.locator(".lm-Menu-itemLabel", has_text=re.compile(f"^{re.escape(item)}$")).click()
+
+
 def _run_all_cells(page) -> None:
-    page.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
-    page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
+    # The stored outputs carry execution counts too: clear them first, so that a
+    # numbered prompt means "ran in this kernel".
+    _menu(page, "Edit", "Clear Outputs of All Cells")
+    page.wait_for_function(
+        """() => [...document.querySelectorAll('.jp-CodeCell .jp-InputArea-prompt')]
+                  .every(p => !/\\d/.test(p.textContent))""", timeout=10_000)
+    _menu(page, "Run", "Run All Cells")
 
 
 def _wait_for_all_cells(page, notebook: Path) -> None:
@@ -276,20 +294,23 @@ def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
         figures = page.locator(".jp-OutputArea-output img, .jp-OutputArea-output canvas")
         assert figures.count() > 0, f"{notebook.name} shows no image or canvas"
         drawn = []
+        largest, largest_area = 0, 0.0
         for index in range(figures.count()):
             figure = figures.nth(index)
             figure.scroll_into_view_if_needed(timeout=10_000)
             box = figure.bounding_box()
             if box is None or box["width"] < 100 or box["height"] < 100:
                 continue  # icons, not figures
+            if box["width"] * box["height"] > largest_area:
+                largest, largest_area = index, box["width"] * box["height"]
             picture = figure.screenshot(timeout=10_000)
             drawn.append(_non_background_fraction(picture))
             if index < 6:
                 (ARTIFACTS / f"{notebook.stem}-figure{index}.png").write_bytes(picture)
         assert drawn and max(drawn) > 0.02, (
             f"{notebook.name}: no figure with visible content (non-background fractions {drawn})")
-        # The artefact: JupyterLab with the first figure scrolled into view.
-        figures.first.scroll_into_view_if_needed(timeout=10_000)
+        # The artefact: JupyterLab with the largest figure (a 3D scene) in view.
+        figures.nth(largest).scroll_into_view_if_needed(timeout=10_000)
         page.screenshot(path=str(ARTIFACTS / f"{notebook.stem}.png"))
         if notebook.stem.startswith("08"):
             _check_explorers(page)
