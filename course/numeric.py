@@ -931,7 +931,7 @@ def _intersect_block(f, eye, d, radius, centre_scale, t1, t2, t_visible, discrim
     for axis in range(3):
         np.multiply(t1, d[:, axis], out=P1[:, axis])
         np.multiply(t2, d[:, axis], out=P2[:, axis])
-    P1 += eye
-    P2 += eye
+        P1[:, axis] += eye[..., axis]
+        P2[:, axis] += eye[..., axis]
     discriminant[:] = 4.0 * delta
     discriminant[tangent] = 0.0

@@ -314,7 +314,9 @@ l_centre = sp.Symbol("l", real=True)  # the centre's z: the lecture's l, not a l
 r = sp.Symbol("r", positive=True)
 theta = sp.Symbol("theta", real=True)
 phi = sp.Symbol("phi", real=True)
-a_coef, b_coef, c_coef = sp.symbols("a b c", real=True)  # the quadratic's a, b, c
+# The quadratic's a, b, c. Symbols with the same name and assumptions are the same
+# symbol in SymPy, so an extra assumption keeps them apart from the ray parameters a, b.
+a_coef, b_coef, c_coef = sp.symbols("a b c", real=True, quadratic_coefficient=True)
 
 
 def sphere_implicit() -> sp.Equality:
