@@ -8,6 +8,9 @@ is also re-proved here from the derived pieces by a different route.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import pytest
 import sympy as sp
 from sympy.geometry import Line3D, Plane, Point3D
@@ -268,3 +271,12 @@ def test_second_derivative_field_agrees_with_differentiating_t(perspective):
         expected = sp.diff(t_of_l, l, 2).subs(l, length)
         derived = perspective.second_derivative.subs(PERSPECTIVE_SCENE).subs(l, length)
         assert sp.simplify(derived - expected) == 0
+
+
+def test_importing_symbolic_derives_nothing():
+    """The derivations run when called, not at import: a fresh import leaves every cache empty."""
+    code = ("import course.symbolic as s; "
+            "print(sum(f.cache_info().currsize for f in "
+            "(s.point_onto_plane, s.segment_onto_plane, s.perspective_projection)))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "0"
