@@ -120,9 +120,15 @@ def as_plane(plane: PlaneLike, name: str = "plane") -> Plane:
         )
     if not np.all(np.isfinite(coefficients)):
         raise ValueError(f"{name} contains NaN or inf; A, B, C and D must be finite numbers")
+    # (k·A, k·B, k·C, k·D) is the same plane for every k ≠ 0: bring far-out coefficients
+    # back to size 1, so that n·n and n·P neither overflow nor underflow.
+    largest = float(np.max(np.abs(coefficients)))
+    if largest > 0 and not (_SAFE_LOW <= largest <= _SAFE_HIGH):
+        coefficients = coefficients / largest
+        largest = 1.0
     normal_length = np.linalg.norm(coefficients[:3])
-    scale = max(1.0, float(np.max(np.abs(coefficients))))
-    if normal_length <= TOL.degenerate * scale:
+    # Relative to the largest coefficient, not to 1: x = 0 is a plane whatever its scale.
+    if not normal_length > TOL.degenerate * largest:
         raise ValueError(
             f"{name}: the plane A·x + B·y + C·z + D = 0 needs (A, B, C) ≠ (0, 0, 0); "
             "with A = B = C = 0 it has no normal and is not a plane"
@@ -156,10 +162,39 @@ def _as_points(X: ArrayLike, name: str, what: str = "a point") -> tuple[NDArray[
     return array, single
 
 
+#: |x| between these: x² neither overflows nor underflows in float64 (2⁻⁵⁰⁰ and 2⁵⁰⁰).
+_SAFE_LOW = 2.0 ** -500
+_SAFE_HIGH = 2.0 ** 500
+
+
+def _row_lengths(array: NDArray[np.float64]) -> NDArray[np.float64]:
+    """|row| for every row, without overflow or underflow in the squares."""
+    largest = np.max(np.abs(array), axis=1)
+    safe = np.where(largest > 0, largest, 1.0)
+    scaled = array / safe[:, None]
+    return safe * np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
+
+
+def _safe_rows(array: NDArray[np.float64]) -> NDArray[np.float64]:
+    """array, with rows whose |row|² would overflow or underflow divided by their largest entry."""
+    largest = np.max(np.abs(array), axis=1)
+    unsafe = (largest > 0) & ~((largest >= _SAFE_LOW) & (largest <= _SAFE_HIGH))
+    if not np.any(unsafe):
+        return array
+    array = array.copy()
+    array[unsafe] /= largest[unsafe, None]
+    return array
+
+
 def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
     """Return unit directions û = u/|u| as an (N, 3) array; reject a zero direction."""
     array, single = _as_points(u, name, what="a direction")
     lengths = np.sqrt(_row_dot(array, array))
+    # The direction of u is that of k·u: rescale the rare rows whose |u|² left the float
+    # range (checked on the lengths, which is cheaper than scanning every row first).
+    if not np.all((lengths >= _SAFE_LOW) & (lengths <= _SAFE_HIGH)):
+        array = _safe_rows(array)
+        lengths = np.sqrt(_row_dot(array, array))
     # Only an exactly zero (or underflowing) direction is refused: a direction has no
     # scene to be small against, and (1e-20, 0, 0) normalises fine.
     degenerate = ~(lengths >= np.finfo(np.float64).tiny)
@@ -483,7 +518,7 @@ def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.flo
                             plane: Plane, h: NDArray[np.float64], single: bool, name: str = "P"):
     """v̂ from the camera to the points and the a where the ray meets the screen, checked."""
     offsets = points - cameras
-    distances = np.linalg.norm(offsets, axis=1)
+    distances = _row_lengths(offsets)
     at_camera = distances <= TOL.degenerate * _scene_scale(points, cameras)
     if np.any(at_camera):
         raise ValueError(
