@@ -262,6 +262,27 @@ def _check_explorers(page) -> None:
                         timeout=10_000)
 
 
+def _check_slides(page, notebook: Path) -> None:
+    """Alt + R presents the notebook with RISE: one slide per slide-type cell."""
+    cells = json.loads(notebook.read_text(encoding="utf-8"))["cells"]
+    slides = sum(1 for cell in cells
+                 if cell["metadata"].get("slideshow", {}).get("slide_type") == "slide")
+    assert slides > 0, f"{notebook.name} has no slide metadata"
+    page.locator(".jp-NotebookPanel .jp-Cell").first.click()
+    page.keyboard.press("Escape")  # command mode, where Alt + R is bound
+    page.keyboard.press("Alt+r")
+    deadline = time.monotonic() + 30
+    frame = None
+    while frame is None and time.monotonic() < deadline:
+        frame = next((f for f in page.frames if "/rise/" in f.url), None)
+        page.wait_for_timeout(250)
+    assert frame is not None, "Alt + R did not open the RISE slides"
+    frame.wait_for_selector(".reveal .slides > section", timeout=30_000)
+    assert frame.locator(".reveal .slides > section").count() == slides
+    page.wait_for_timeout(1_000)
+    page.screenshot(path=str(ARTIFACTS / f"{notebook.stem}-slides.png"))
+
+
 @pytest.mark.parametrize("notebook", _notebooks_to_open(), ids=lambda path: path.stem)
 def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
     base, token = lab_server
@@ -314,6 +335,7 @@ def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
         page.screenshot(path=str(ARTIFACTS / f"{notebook.stem}.png"))
         if notebook.stem.startswith("08"):
             _check_explorers(page)
+            _check_slides(page, notebook)
     finally:
         context.close()
 
