@@ -336,6 +336,10 @@ def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
         if notebook.stem.startswith("08"):
             _check_explorers(page)
             _check_slides(page, notebook)
+    except BaseException:
+        # What the browser showed when the test failed: the first thing to look at.
+        page.screenshot(path=str(ARTIFACTS / f"{notebook.stem}-failure.png"))
+        raise
     finally:
         context.close()
 
