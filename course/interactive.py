@@ -71,9 +71,10 @@ _KNOWN_BACKENDS = ("static", "html", *LIVE_BACKENDS)
 WINDOW_SIZE = (640, 480)
 #: Whether explorers show themselves in the trame viewer under a live backend.
 #: Off: in headless testing (JupyterLab, EGL, no GPU) the trame view of an explorer
-#: drew its first frame correctly but went black once the sliders moved the meshes,
-#: so under a live backend the explorers keep the static view (their sliders and
-#: numbers work the same) while the figures of course.figures rotate in trame.
+#: drew its first frame correctly, but once the sliders moved the meshes it went
+#: black, showed noise, or the kernel died. Under a live backend the explorers keep
+#: the static view (their sliders and numbers work the same) while the figures of
+#: course.figures rotate in trame.
 LIVE_EXPLORERS = False
 #: How long a change may wait for the trame server's render thread before failing.
 RENDER_TIMEOUT_SECONDS = 30.0
@@ -503,9 +504,11 @@ class Explorer:
         # The widget's own text is a long repr of every child; a reader (and nbval)
         # is better served by one stable line.
         bundle["text/plain"] = f"<{self.title}: sliders {', '.join(self.sliders)}>"
-        # A picture for where no kernel runs the sliders: an HTML handout, a
-        # notebook viewer. JupyterLab with a kernel shows the live widget instead.
-        bundle["image/png"] = self.png()
+        if self.backend == "static":
+            # A picture for where no kernel runs the sliders: an HTML handout, a
+            # notebook viewer. JupyterLab with a kernel shows the live widget instead.
+            # (The trame view renders the scene itself; a screenshot would disturb it.)
+            bundle["image/png"] = self.png()
         return bundle
 
     def __repr__(self) -> str:
