@@ -94,6 +94,23 @@ def _ray_sphere():
     return figures.ray_sphere([0.0, -5.0, 0.5], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], 1.5)
 
 
+def _primary_rays():
+    import numpy as np
+
+    from course import figures
+    from course import raytrace as rt
+
+    # As notebook 07 draws it: one ray per pixel of a 5 × 3 screen into the lecture scene.
+    scene = rt.lecture_scene()
+    frame = rt.screen_frame(scene.camera, 5, 3)
+    pixels = rt.pixel_centres(scene.camera, 5, 3).reshape(-1, 3)
+    return figures.camera_screen_rays(
+        np.array(scene.camera.E), scene.camera.screen, pixels,
+        spheres=[(sphere.centre, sphere.r) for sphere in scene.spheres],
+        planes=[surface.plane for surface in scene.planes],
+        screen_size=(frame.width, frame.height), screen_up=frame.up, miss_length=9.0)
+
+
 def _explorer_scene():
     from course import interactive
 
@@ -111,6 +128,7 @@ SCENES: dict[str, KeyScene] = {
     "sphere_basis": KeyScene(("spher",), "The sphere and its basis û_r, û_θ, û_φ",
                              _sphere_basis),
     "ray_sphere": KeyScene(("ray", "sphere"), "A ray meets a sphere", _ray_sphere),
+    "ray_tracing": KeyScene(("ray", "tracing"), "One primary ray per pixel", _primary_rays),
     "lecture_hall": KeyScene(("lecture", "hall"), "A ray aimed at a sphere (explorer)",
                              _explorer_scene),
 }

@@ -48,6 +48,7 @@ def _write_notebook(path: Path, heading: str, with_picture: bool = False, metada
     ("03_perspective_projection", "perspective"),
     ("04_spheres_and_spherical_coordinates", "sphere_basis"),
     ("05_ray_meets_sphere", "ray_sphere"),
+    ("07_ray_tracing_the_lecture_scene", "ray_tracing"),
     ("08_in_the_lecture_hall", "lecture_hall"),
     ("00_welcome", None),
 ])
