@@ -30,7 +30,9 @@ new figures::
 
 Labels are placed when the figure is framed (:meth:`CourseFigure.frame`), which
 ``show()`` and ``screenshot()`` do by themselves, because where a label goes on the
-screen depends on the camera.
+screen depends on the camera. A label that would overlap one placed before it is moved
+the shortest way on the screen to where it overlaps no other label
+(:meth:`CourseFigure.label_boxes` gives where each one ended up).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ if not os.environ.get("DISPLAY"):
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 import importlib.util
+import unicodedata
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -434,8 +437,9 @@ class CourseFigure(pv.Plotter):
         position, forward, right, up = self._camera_axes()
         width, height = STYLE.window_size
         tangent = np.tan(np.radians(self.camera.view_angle) / 2.0)
+        glyphs = self._glyph_boxes(position, forward, right, up, tangent)
         layout = []
-        for label in self._labels:
+        for index, label in enumerate(self._labels):
             side = label.side
             if label.away_from is not None:
                 side = _side_opposite(float(label.away_from @ right), float(label.away_from @ up),
@@ -452,13 +456,43 @@ class CourseFigure(pv.Plotter):
             depth = max(float(relative @ forward), 1e-12)
             x = float(relative @ right) / (depth * tangent) * height / width
             y = float(relative @ up) / (depth * tangent)
-            text_width = 0.6 * STYLE.font_size * len(label.text) * 2.0 / width
+            text_width = 0.6 * STYLE.font_size * _visible_length(label.text) * 2.0 / width
             text_height = 1.2 * STYLE.font_size * 2.0 / height
             x0 = {"left": x, "center": x - 0.5 * text_width, "right": x - text_width}[horizontal]
             y0 = {"bottom": y, "center": y - 0.5 * text_height, "top": y - text_height}[vertical]
-            layout.append((anchor, horizontal, vertical,
-                           (x0, x0 + text_width, y0, y0 + text_height)))
+            box = (x0, x0 + text_width, y0, y0 + text_height)
+            shift = _clear_spot(box, [placed[-1] for placed in layout],
+                                glyphs[:index] + glyphs[index + 1:], (dx, dy))
+            if shift != (0.0, 0.0):
+                # Moving the anchor across the screen at its own depth moves the label's
+                # box by the same screen distance.
+                anchor = anchor + depth * tangent * (shift[0] * width / height * right
+                                                     + shift[1] * up)
+                box = (x0 + shift[0], x0 + text_width + shift[0], y0 + shift[1],
+                       y0 + text_height + shift[1])
+            layout.append((anchor, horizontal, vertical, box))
         return layout
+
+    def _glyph_boxes(self, position, forward, right, up, tangent):
+        """Small screen boxes around the labelled points (glyphs a moved label avoids)."""
+        width, height = STYLE.window_size
+        half_width = 2.0 * STYLE.label_gap / width
+        half_height = 2.0 * STYLE.label_gap / height
+        boxes = []
+        for label in self._labels:
+            relative = label.position - position
+            depth = max(float(relative @ forward), 1e-12)
+            x = float(relative @ right) / (depth * tangent) * height / width
+            y = float(relative @ up) / (depth * tangent)
+            # A glyph's own radius, on the screen, plus the label gap.
+            radius_x = label.gap / (depth * tangent) * height / width
+            radius_y = label.gap / (depth * tangent)
+            if label.gap > 0:
+                boxes.append((x - radius_x - half_width, x + radius_x + half_width,
+                              y - radius_y - half_height, y + radius_y + half_height))
+            else:
+                boxes.append(None)
+        return boxes
 
     def label_boxes(self) -> list[tuple[str, tuple[float, float, float, float]]]:
         """Each label's text and estimated extent (x0, x1, y0, y1) on the screen.
@@ -496,6 +530,55 @@ class CourseFigure(pv.Plotter):
                 reset_camera=False,
             )
         self.reset_camera_clipping_range()
+
+
+def _visible_length(text: str) -> int:
+    """The number of characters a text shows: a combining hat (v̂) adds none."""
+    return sum(1 for character in text if not unicodedata.combining(character))
+
+
+def _overlap(a: tuple[float, float, float, float], b: tuple[float, float, float, float],
+             pad: float = 0.0) -> bool:
+    """Whether two screen boxes (x0, x1, y0, y1) overlap, counting ``pad`` around them."""
+    return (a[0] < b[1] + pad and b[0] < a[1] + pad
+            and a[2] < b[3] + pad and b[2] < a[3] + pad)
+
+
+# Directions (right, up) on the screen in which a label is moved off another one.
+_NUDGES = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, 1), (1, -1), (-1, -1)]
+
+
+def _clear_spot(box: tuple[float, float, float, float],
+                placed: list[tuple[float, float, float, float]],
+                glyphs: list[tuple[float, float, float, float] | None],
+                side: tuple[int, int]) -> tuple[float, float]:
+    """The smallest screen shift that takes ``box`` off every label box already placed.
+
+    Greedy: labels keep the order they were added in, and each later one moves (in
+    steps of a fifth of a line, up to three lines) to the nearest spot, among eight
+    directions, where it overlaps no earlier label nor any labelled point's glyph and
+    stays in the picture. The first direction tried is the label's own side. Returns
+    (0, 0) when the box overlaps nothing, or when no clear spot is found.
+    """
+    width, height = STYLE.window_size
+    pad = 2.0 * 2.0 / height  # two pixels between labels
+    if not any(_overlap(box, other, pad) for other in placed):
+        return (0.0, 0.0)
+    obstacles = placed + [glyph for glyph in glyphs if glyph is not None]
+    line = 1.2 * STYLE.font_size * 2.0 / height
+    own = tuple(np.sign(side)) if any(side) else (1, 0)
+    directions = [own] + [nudge for nudge in _NUDGES if nudge != own]
+    for step in range(1, 16):
+        distance = 0.2 * line * step
+        for dx, dy in directions:
+            norm = np.hypot(dx, dy)
+            # Across the screen, the same distance in pixels in x and in y.
+            shift = (distance * dx / norm * height / width, distance * dy / norm)
+            moved = (box[0] + shift[0], box[1] + shift[0], box[2] + shift[1], box[3] + shift[1])
+            inside = min(moved[0], moved[2]) >= -0.98 and max(moved[1], moved[3]) <= 0.98
+            if inside and not any(_overlap(moved, other, pad) for other in obstacles):
+                return shift
+    return (0.0, 0.0)
 
 
 def _side_opposite(right: float, up: float, default: str) -> str:
@@ -744,12 +827,17 @@ def add_point(figure: CourseFigure, X: ArrayLike, label: str | None = None,
 def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
               label: str | None = None, color: str | None = None, *,
               length: float | None = None, role: str = "direction", name: str | None = None,
-              side: str | None = None, away_from: ArrayLike | None = None) -> SceneItem:
+              side: str | None = None, away_from: ArrayLike | None = None,
+              radius: float | None = None) -> SceneItem:
     """Draw an arrow from ``start`` along ``direction``, labelled at its tip.
 
     The arrow is ``length`` long (default |direction|); its thickness is the same in
     every figure of the same scale, whatever its length. The label goes beyond the tip
     unless ``side`` or ``away_from`` say otherwise (see :meth:`CourseFigure.add_label`).
+    ``radius`` makes the arrow thinner than the default (the head's base has radius
+    0.9·radius, the shaft 0.3·radius; the default is :attr:`CourseFigure.point_radius`,
+    or 0.12 of the length for a short arrow), e.g. to keep two arrows that leave one
+    point at a small angle apart.
     """
     origin = _point(start, "start")
     along = np.asarray(direction, dtype=float)
@@ -758,11 +846,16 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
     if not np.isfinite(arrow_length) or arrow_length <= 0:
         raise ValueError(f"an arrow needs a positive length, got {arrow_length!r}")
     # Short arrows get thinner too, so that their heads stay in proportion.
-    radius = min(figure.point_radius, 0.12 * arrow_length)
-    tip_length = min(3.0 * radius / arrow_length, 0.45)
+    thickness = min(figure.point_radius, 0.12 * arrow_length)
+    if radius is not None:
+        wanted = float(radius)
+        if not np.isfinite(wanted) or wanted <= 0:
+            raise ValueError(f"an arrow needs a positive radius, got {radius!r}")
+        thickness = min(thickness, wanted)
+    tip_length = min(3.0 * thickness / arrow_length, 0.45)
     mesh = pv.Arrow(start=origin, direction=unit, scale=arrow_length,
-                    tip_length=tip_length, tip_radius=0.9 * radius / arrow_length,
-                    shaft_radius=0.3 * radius / arrow_length, tip_resolution=24,
+                    tip_length=tip_length, tip_radius=0.9 * thickness / arrow_length,
+                    shaft_radius=0.3 * thickness / arrow_length, tip_resolution=24,
                     shaft_resolution=16)
     figure.add_mesh(mesh, color=color or PALETTE[role], smooth_shading=True)
     tip = origin + arrow_length * unit
@@ -773,7 +866,7 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
     if label:
         if side is None and away_from is None:
             away_from = -unit
-        figure.add_label(tip, label, side=side or "upper right", gap=radius,
+        figure.add_label(tip, label, side=side or "upper right", gap=thickness,
                          away_from=away_from)
     return item
 
@@ -781,8 +874,17 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
 def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | None = None,
                 color: str | None = None, *, role: str = "segment", name: str | None = None,
                 dashed: bool = False, side: str = "upper right",
-                line_width: float | None = None, away_from: ArrayLike | None = None) -> SceneItem:
-    """Draw the segment AB, labelled at its midpoint; ``dashed`` for hidden parts."""
+                line_width: float | None = None, away_from: ArrayLike | None = None,
+                label_at: float = 0.5, label_gap: float = 0.0) -> SceneItem:
+    """Draw the segment AB, labelled at its midpoint; ``dashed`` for hidden parts.
+
+    ``label_at`` moves the label to the point A + label_at·(B − A) (e.g. clear of an
+    arrow drawn along the segment) and ``label_gap`` keeps it that far (in world
+    units) off the segment.
+    """
+    if not 0.0 <= float(label_at) <= 1.0:
+        raise ValueError(f"label_at is a fraction of the segment AB, from 0 to 1, "
+                         f"not {label_at!r}")
     start = _point(A, "A")
     end = _point(B, "B")
     if dashed:
@@ -796,7 +898,8 @@ def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | N
         raise ValueError("a segment needs a label or a name")
     item = figure.record(key, SceneItem("segment", role, label, np.array([start, end]), mesh))
     if label:
-        figure.add_label(0.5 * (start + end), label, side=side, gap=0.0, away_from=away_from)
+        figure.add_label(start + float(label_at) * (end - start), label, side=side,
+                         gap=float(label_gap), away_from=away_from)
     return item
 
 
@@ -851,10 +954,36 @@ def _screen_rectangle(camera: NDArray[np.float64], screen: numeric.Plane,
                      for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
 
 
+def _screen_of_size(camera: NDArray[np.float64], screen: numeric.Plane,
+                    size: tuple[float, float], up_hint: ArrayLike | None) -> NDArray[np.float64]:
+    """Corners of the width × height screen centred at the camera's foot, "up" along up_hint."""
+    try:
+        width, height = (float(value) for value in size)
+    except (TypeError, ValueError):
+        raise ValueError(f"screen_size must be a pair (width, height), not {size!r}") from None
+    if not (np.isfinite(width) and np.isfinite(height) and width > 0 and height > 0):
+        raise ValueError(f"the screen's width and height must be positive, got {size!r}")
+    normal = screen.unit_normal
+    if up_hint is None:
+        up_hint = [0.0, 1.0, 0.0] if abs(normal[2]) > 0.9 else [0.0, 0.0, 1.0]
+    wanted = _direction(up_hint, "screen_up")
+    in_screen = wanted - (wanted @ normal) * normal
+    if np.linalg.norm(in_screen) <= TOL.degenerate:
+        raise ValueError("screen_up is perpendicular to the screen: it gives no direction on "
+                         "the screen for 'up'; choose an up that lies (partly) in the screen")
+    up = _unit(in_screen)
+    centre = numeric.project_point_onto_plane(camera, screen)
+    right = np.cross(up, normal)
+    return np.array([centre + 0.5 * (sx * width * right + sy * height * up)
+                     for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+
+
 def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.PlaneLike,
                targets: ArrayLike | None = None, *, label: str = "camera",
                screen_label: str = "screen", name: str = "camera",
-               frustum: bool = True) -> tuple[SceneItem, SceneItem]:
+               frustum: bool = True, glyph_size: float | None = None,
+               screen_size: tuple[float, float] | None = None,
+               screen_up: ArrayLike | None = None) -> tuple[SceneItem, SceneItem]:
     """Draw a camera (a small pyramid looking at its screen) and the screen rectangle.
 
     Parameters
@@ -868,6 +997,17 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
         The rectangle is centred at the foot of the perpendicular from the camera.
     frustum : bool
         Draw thin lines from the camera to the screen's corners.
+    glyph_size : float, optional
+        The length of the camera's pyramid, from the camera towards the screen. Default
+        3.5 point radii, at most 0.3 of the camera-to-screen distance.
+    screen_size : (width, height) float, optional
+        Draw exactly this screen, centred at the foot of the perpendicular from the
+        camera (as :func:`course.raytrace.screen_frame`), instead of a 4:3 rectangle
+        that holds ``targets``.
+    screen_up : (3,) float, optional
+        With ``screen_size``: the world direction that is "up" on the screen (its part
+        in the screen is the direction of the height). Default +z, or +y when the
+        screen is perpendicular to z.
 
     Returns
     -------
@@ -883,7 +1023,10 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
     position = _point(camera, "camera")
     numeric._check_camera(position[None, :], screen, True)
     target_points = None if targets is None else _points(targets, "targets")
-    corners = _screen_rectangle(position, screen, target_points, figure.scene_scale)
+    if screen_size is None:
+        corners = _screen_rectangle(position, screen, target_points, figure.scene_scale)
+    else:
+        corners = _screen_of_size(position, screen, screen_size, screen_up)
     rectangle = pv.PolyData(corners, faces=[4, 0, 1, 2, 3])
     figure.add_mesh(rectangle, color=PALETTE.screen, opacity=0.45, show_edges=True,
                     edge_color="#B8A800", line_width=2.0, lighting=False)
@@ -891,6 +1034,11 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
     foot = numeric.project_point_onto_plane(position, screen)
     looking = _unit(foot - position)
     size = min(3.5 * figure.point_radius, 0.3 * float(np.linalg.norm(foot - position)))
+    if glyph_size is not None:
+        size = float(glyph_size)
+        if not np.isfinite(size) or size <= 0:
+            raise ValueError(f"the camera's glyph_size must be a positive length, "
+                             f"got {glyph_size!r}")
     pyramid = pv.Cone(center=position + 0.5 * size * looking, direction=-looking, height=size,
                       radius=0.6 * size, resolution=4)
     figure.add_mesh(pyramid, color=PALETTE.camera, smooth_shading=False)
@@ -1028,19 +1176,26 @@ def segment_onto_plane(P: ArrayLike, u: ArrayLike, l: float,
 
     # Labels go outwards from the middle of the quadrilateral P Q Q₁ P₁.
     middle = (start + Q + P1 + Q1) / 4.0
+    # A short segment far from the plane gets small glyphs, so that P and Q stay apart.
+    glyph = figure.point_radius if float(l) == 0 else min(figure.point_radius, 0.12 * float(l))
+    arrow_length = min(0.4 * float(l), 0.3 * scale)
+    if float(l) > 0:
+        # l is labelled halfway between the tip of û and the glyph of Q, and off the
+        # segment by more than û's head is wide, so that the arrowhead does not cover it.
+        label_at = 0.5 * (arrow_length + float(l) - glyph) / float(l)
+        label_gap = 2.0 * min(figure.point_radius, 0.12 * arrow_length)
+    else:
+        label_at, label_gap = 0.5, 0.0
     add_segment(figure, start, Q, "l", role="segment", name="PQ",
-                away_from=middle - 0.5 * (start + Q))
+                away_from=middle - 0.5 * (start + Q), label_at=label_at, label_gap=label_gap)
     for point, foot, key in ((start, P1, "P"), (Q, Q1, "Q")):
         add_segment(figure, point, foot, "v̂", role="ray", name=f"ray {key}", line_width=2.0,
                     away_from=middle - 0.5 * (point + foot))
     if float(l) > 0:
         add_arrow(figure, start, Q - start, "û", role="direction", name="u",
-                  length=min(0.4 * float(l), 0.3 * scale),
-                  away_from=0.5 * (start + Q) - middle)
+                  length=arrow_length, away_from=0.5 * (start + Q) - middle)
     add_segment(figure, P1, Q1, "t", role="projected", name="P1Q1",
                 away_from=middle - 0.5 * (P1 + Q1))
-    # A short segment far from the plane gets small glyphs, so that P and Q stay apart.
-    glyph = figure.point_radius if float(l) == 0 else min(figure.point_radius, 0.12 * float(l))
     image_glyph = glyph if float(t) == 0 else min(glyph, 0.12 * float(t))
     add_point(figure, start, "P", role="P", away_from=middle - start, radius=glyph)
     add_point(figure, Q, "Q", role="Q", away_from=middle - Q, radius=glyph)
@@ -1088,21 +1243,38 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
                                         + ([np.array([Q])] if with_segment else [])))
     figure = new_figure(scale)
     seen = np.array([ray[1] for ray in rays])
-    figure.set_view(*_side_view(_unit(numeric.project_point_onto_plane(eye, screen) - eye),
-                                seen - eye))
-    add_camera(figure, eye, screen, images)
-
+    foot = numeric.project_point_onto_plane(eye, screen)
+    figure.set_view(*_side_view(_unit(foot - eye), seen - eye))
     directions = [numeric.perspective_ray(ray[1], eye, screen) for ray in rays]
+    # v̂ and ŵ stay between the camera and its screen, so that a screen close to the
+    # camera does not get arrows longer than the rays they stand for.
+    screen_distance = float(np.linalg.norm(foot - eye))
+    arrow_length = min(0.12 * scale, 0.5 * screen_distance)
+    # Heads thin enough that v̂ and ŵ stay apart at their tips (where they are
+    # |v̂ − ŵ|·length apart), but not so thin that they vanish.
+    thickness = min(figure.point_radius, 0.08 * arrow_length)
+    if len(rays) == 2:
+        tips_apart = float(np.linalg.norm(directions[0][0] - directions[1][0])) * arrow_length
+        thickness = max(min(thickness, 0.5 * tips_apart), 0.05 * arrow_length)
+    # The camera's pyramid is short next to the arrows, so that an arrow pointing
+    # (almost) along the view still shows beyond it.
+    add_camera(figure, eye, screen, images,
+               glyph_size=min(3.5 * figure.point_radius, 0.3 * arrow_length))
+
     for index, ((key, point, image, hat, arrow_name), (direction, a)) in enumerate(
             zip(rays, directions)):
         reach = max(float(a), float(np.linalg.norm(point - eye)))
         add_segment(figure, eye, eye + reach * direction, role="ray", name=f"ray {key}",
                     line_width=2.0)
-        # v̂ and ŵ start together at the camera: their labels go to opposite sides.
-        other = directions[1 - index][0] if len(rays) == 2 else None
+        # v̂ and ŵ start together at the camera: their labels go beyond the tips and
+        # away from the other arrow.
+        keep_clear = -direction
+        if len(rays) == 2:
+            towards_other = directions[1 - index][0] - direction
+            if np.linalg.norm(towards_other) > 1e-9:
+                keep_clear = _unit(towards_other) - direction
         add_arrow(figure, eye, direction, hat, role="ray", name=arrow_name,
-                  length=min(0.12 * scale, 0.6 * float(a)),
-                  away_from=None if other is None else other - direction)
+                  length=arrow_length, radius=thickness, away_from=keep_clear)
     # The images on the screen are small when the screen is near the camera: so are
     # their glyphs, to keep P₁ and Q₁ apart.
     image_radius = min(figure.point_radius, 0.04 * float(directions[0][1]))
@@ -1136,7 +1308,10 @@ def _as_spheres(spheres) -> list[tuple[NDArray[np.float64], float]]:
 
 def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: ArrayLike,
                        spheres: Sequence[tuple[ArrayLike, float]] = (),
-                       planes: Sequence[numeric.PlaneLike] = ()) -> CourseFigure:
+                       planes: Sequence[numeric.PlaneLike] = (), *,
+                       screen_size: tuple[float, float] | None = None,
+                       screen_up: ArrayLike | None = None,
+                       miss_length: float | None = None) -> CourseFigure:
     """A camera, its screen and one ray from the camera through each target point.
 
     With ``targets`` the centres of a few pixels of the screen this is the ray
@@ -1154,6 +1329,17 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
     spheres : sequence of (centre, r)
     planes : sequence of (A, B, C, D)
         Extra planes, e.g. a floor.
+    screen_size : (width, height) float, optional
+        Draw the screen of exactly this size, centred at the foot of the perpendicular
+        from the camera, e.g. ``(frame.width, frame.height)`` of
+        :func:`course.raytrace.screen_frame`. Default: a 4:3 rectangle around the
+        points where the rays cross the screen.
+    screen_up : (3,) float, optional
+        With ``screen_size``: which way the screen's height runs (as ``Camera.up`` of
+        :mod:`course.raytrace`); see :func:`add_camera`.
+    miss_length : float, optional
+        How far from the camera a ray that hits nothing is drawn. Default 1.15 times
+        the distance to the farthest thing in the scene (target, sphere or hit).
 
     Returns
     -------
@@ -1189,7 +1375,7 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
     scale = _scene_scale(np.concatenate(reach_points))
     figure = new_figure(scale)
     figure.set_view(*_side_view(_unit(numeric.project_point_onto_plane(eye, screen) - eye)))
-    add_camera(figure, eye, screen, crossings)
+    add_camera(figure, eye, screen, crossings, screen_size=screen_size, screen_up=screen_up)
     for index, (centre, r) in enumerate(solids):
         mesh = pv.Sphere(radius=r, center=centre, theta_resolution=48, phi_resolution=32)
         figure.add_mesh(mesh, color=PALETTE.sphere, opacity=0.6, smooth_shading=True)
@@ -1203,13 +1389,28 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
     everything = np.concatenate(reach_points
                                 + [eye + nearest[np.isfinite(nearest), None]
                                    * directions[np.isfinite(nearest)]])
-    miss_length = 1.15 * float(np.max(np.linalg.norm(everything - eye, axis=1)))
+    if miss_length is None:
+        missed = 1.15 * float(np.max(np.linalg.norm(everything - eye, axis=1)))
+    else:
+        missed = float(miss_length)
+        if not np.isfinite(missed) or missed <= 0:
+            raise ValueError(f"miss_length is the length of a ray that hits nothing: it must be "
+                             f"a positive number, got {miss_length!r}")
+    # Pixel dots a third of the way to their nearest neighbour at most, so that the
+    # pixels of a small screen stay apart.
+    pixel_radius = 0.5 * figure.point_radius
+    if len(crossings) > 1:
+        apart = np.linalg.norm(crossings[:, None, :] - crossings[None, :, :], axis=2)
+        np.fill_diagonal(apart, np.inf)
+        closest = float(np.min(apart))
+        if closest > 0:
+            pixel_radius = min(pixel_radius, closest / 6.0)
     for index, (direction, crossing, distance) in enumerate(zip(directions, crossings, nearest)):
-        length = float(distance) if np.isfinite(distance) else miss_length
+        length = float(distance) if np.isfinite(distance) else missed
         add_ray(figure, eye, direction, length, role="ray", name=f"ray {index}",
                 head=not np.isfinite(distance), line_width=2.0)
         add_point(figure, crossing, None, role="projected", name=f"pixel {index}",
-                  radius=0.5 * figure.point_radius)
+                  radius=pixel_radius)
         if np.isfinite(distance):
             add_point(figure, eye + length * direction, None, role="P", name=f"hit {index}",
                       radius=0.6 * figure.point_radius)

@@ -472,3 +472,192 @@ def test_building_blocks_compose_a_figure():
         assert sorted(text for text, _ in figure.label_boxes()) == sorted(["P", "n̂", "v̂", "t"])
     finally:
         figure.close()
+
+
+# --------------------------------------------------------------------------------------
+# Layouts that reviewers found cluttered: labels apart, glyphs in proportion
+# --------------------------------------------------------------------------------------
+
+
+def screen_points(figure, points):
+    """Where world points land in the picture (−1..1 across), by VTK's own projection."""
+    figure.frame()
+    width, height = figures.STYLE.window_size
+    matrix = figure.camera.GetCompositeProjectionTransformMatrix(width / height, -1, 1)
+    transform = np.array([[matrix.GetElement(row, column) for column in range(4)]
+                          for row in range(4)])
+    homogeneous = np.column_stack([np.asarray(points, dtype=float), np.ones(len(points))])
+    projected = homogeneous @ transform.T
+    return projected[:, :2] / projected[:, 3:4]
+
+
+def overlapping_labels(figure):
+    boxes = figure.label_boxes()
+    pairs = []
+    for index, (text_a, (ax0, ax1, ay0, ay1)) in enumerate(boxes):
+        for text_b, (bx0, bx1, by0, by1) in boxes[index + 1:]:
+            if ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1:
+                pairs.append((text_a, text_b))
+    return pairs
+
+
+@pytest.fixture
+def built():
+    """Build one figure in a test and close it afterwards."""
+    made = []
+
+    def build(make):
+        figure = make()
+        made.append(figure)
+        return figure
+
+    yield build
+    for figure in made:
+        figure.close()
+
+
+def perspective_close_screen():
+    # A large scene (PQ 6 long, up to 8.8 from the camera) with the screen only 1.5
+    # in front of the camera.
+    return figures.perspective([2.0, -1.0, 4.0], [0.0, 0.6, 0.8], 6.0, [0.0, 0.0, 0.0],
+                               (0, 0, 1, -1.5))
+
+
+def test_perspective_arrows_stay_between_camera_and_a_close_screen(built):
+    figure = built(perspective_close_screen)
+    camera = figure.items["camera"].geometry
+    screen_distance = 1.5  # the screen z = 1.5, the camera at the origin
+    for key in ("v", "w"):
+        start, tip = figure.items[key].geometry
+        np.testing.assert_allclose(start, camera, atol=CLOSE)
+        assert np.linalg.norm(tip - start) <= 0.5 * screen_distance + CLOSE, key
+
+
+def convex_hull(points):
+    """The corners of the convex hull of 2-D points, counter-clockwise (monotone chain)."""
+    ordered = sorted(set(map(tuple, np.round(np.asarray(points, dtype=float), 12))))
+
+    def turn(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    def chain(sequence):
+        kept = []
+        for p in sequence:
+            while len(kept) >= 2 and turn(kept[-2], kept[-1], p) <= 0:
+                kept.pop()
+            kept.append(p)
+        return kept[:-1]
+
+    return np.array(chain(ordered) + chain(ordered[::-1]))
+
+
+def convex_disjoint(a, b):
+    """Whether two convex polygons are apart: some edge normal separates them."""
+    for polygon in (a, b):
+        for edge in np.roll(polygon, -1, axis=0) - polygon:
+            normal = np.array([-edge[1], edge[0]])
+            if (a @ normal).max() < (b @ normal).min() or (b @ normal).max() < (a @ normal).min():
+                return True
+    return False
+
+
+def arrowhead_outline(figure, key):
+    """The outline on the screen of the front half of an arrow (its head)."""
+    start, tip = figure.items[key].geometry
+    points = np.asarray(figure.items[key].mesh.points, dtype=float)
+    front = points[(points - start) @ (tip - start) > 0.5 * np.linalg.norm(tip - start) ** 2]
+    return convex_hull(screen_points(figure, front))
+
+
+def test_perspective_arrowheads_near_a_close_screen_are_apart(built):
+    figure = built(perspective_close_screen)
+    heads = {key: arrowhead_outline(figure, key) for key in ("v", "w")}
+    assert convex_disjoint(heads["v"], heads["w"]), "the heads of v̂ and ŵ overlap"
+    assert overlapping_labels(figure) == []
+    for text, (x0, x1, y0, y1) in figure.label_boxes():
+        box = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+        for key, head in heads.items():
+            assert convex_disjoint(box, head), f"label {text!r} lies on the head of {key}"
+
+
+def test_w_along_the_view_shows_beyond_the_camera_glyph(built):
+    # Q = (0, 0, 4) straight ahead: ŵ runs along the camera's axis, the direction the
+    # camera's pyramid points in.
+    figure = built(lambda: figures.perspective([1.0, 0.5, 4.0], [-1.0, -0.5, 0.0],
+                                               float(np.sqrt(1.25)), [0.0, 0.0, 0.0],
+                                               (0, 0, 1, -1)))
+    start, tip = figure.items["w"].geometry
+    np.testing.assert_allclose((tip - start) / np.linalg.norm(tip - start), [0, 0, 1],
+                               atol=CLOSE)
+    pyramid = np.asarray(figure.items["camera"].mesh.points, dtype=float)
+    pyramid_length = float(np.max(pyramid[:, 2]) - np.min(pyramid[:, 2]))
+    assert np.linalg.norm(tip - start) >= 3.0 * pyramid_length
+    # And on the screen too: the tip of ŵ lies outside the pyramid's outline.
+    tip_on_screen = screen_points(figure, [tip])[0]
+    outline = screen_points(figure, pyramid)
+    low, high = outline.min(axis=0), outline.max(axis=0)
+    assert not np.all((low <= tip_on_screen) & (tip_on_screen <= high))
+
+
+def test_point_onto_plane_feet_close_together_have_labels_apart(built):
+    # Both points above z = 0, their feet 0.1 apart.
+    figure = built(lambda: figures.point_onto_plane([[1.0, 0.5, 2.0], [1.1, 0.5, 1.0]],
+                                                    (0, 0, 1, 0)))
+    np.testing.assert_allclose(point(figure, "P1"), [1.0, 0.5, 0.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "P'1"), [1.1, 0.5, 0.0], atol=CLOSE)
+    assert overlapping_labels(figure) == []
+
+
+@pytest.mark.parametrize("length", [0.5, 1.0, 5.0], ids=["l=0.5", "l=1", "l=5"])
+def test_segment_label_l_is_clear_of_the_arrow_u(built, length):
+    figure = built(lambda: figures.segment_onto_plane([0.0, 0.0, 2.0], [3.0, 0.0, 4.0], length,
+                                                      (0, 0, 1, 0)))
+    (x0, x1, y0, y1), = [box for text, box in figure.label_boxes() if text == "l"]
+    arrow = screen_points(figure, np.asarray(figure.items["u"].mesh.points, dtype=float))
+    inside = ((x0 <= arrow[:, 0]) & (arrow[:, 0] <= x1)
+              & (y0 <= arrow[:, 1]) & (arrow[:, 1] <= y1))
+    assert not inside.any(), "the arrow û reaches into the label l"
+
+
+def test_camera_screen_rays_draw_the_screen_of_the_given_size(built):
+    # The lecture's camera of course.raytrace: E = (0, 1.6, 6), screen z = 5, up +y.
+    width, height = 1.6, 0.9
+    figure = built(lambda: figures.camera_screen_rays(
+        [0.0, 1.6, 6.0], (0, 0, 1, -5), [[0.0, 1.6, 5.0], [0.5, 1.8, 5.0]],
+        screen_size=(width, height), screen_up=[0.0, 1.0, 0.0]))
+    corners = figure.items["screen"].geometry
+    for corner in corners:
+        assert on_plane(corner, (0, 0, 1, -5))
+    # Centred on the foot (0, 1.6, 5), sides along x and y.
+    expected = {(x, y) for x in (-0.8, 0.8) for y in (1.6 - 0.45, 1.6 + 0.45)}
+    drawn = {(round(float(c[0]), 12) + 0.0, round(float(c[1]), 12) + 0.0) for c in corners}
+    assert drawn == {(round(x, 12) + 0.0, round(y, 12) + 0.0) for x, y in expected}
+
+
+def test_camera_screen_rays_miss_length(built):
+    figure = built(lambda: figures.camera_screen_rays(
+        [0.0, 0.0, 0.0], (0, 0, 1, -1), [[0.3, 0.0, 1.0], [0.0, 0.0, 1.0]],
+        spheres=[([0.0, 0.0, 4.0], 1.0)], miss_length=7.5))
+    lengths = {key: float(np.linalg.norm(item.geometry[1] - item.geometry[0]))
+               for key, item in figure.items.items() if key.startswith("ray")}
+    # The ray along z hits the sphere's front at distance 3; the one through
+    # (0.3, 0, 1) passes the centre at 4·0.3/√1.09 ≈ 1.15 > r, so it misses.
+    assert sorted(lengths.values()) == pytest.approx([3.0, 7.5])
+
+
+@pytest.mark.parametrize(
+    "build, message",
+    [
+        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
+                                            screen_size=(1.0, -1.0)), "positive"),
+        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
+                                            screen_size=(1.0, 1.0), screen_up=[0, 0, 1]),
+         "perpendicular to the screen"),
+        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
+                                            miss_length=0.0), "miss_length"),
+    ],
+    ids=["negative-height", "up-along-normal", "zero-miss-length"],
+)
+def test_bad_screen_and_miss_arguments_raise_value_error(build, message):
+    with pytest.raises(ValueError, match=message):
+        build().close()
