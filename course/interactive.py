@@ -35,6 +35,7 @@ import asyncio
 import html
 import io
 import os
+import threading
 
 if not os.environ.get("DISPLAY"):
     # As in course.figures: without a display VTK would first try X and print
@@ -354,6 +355,15 @@ class Explorer:
         self._holding = False
         self._live_viewer = None
         self._render_loop = None
+        # The thread (and its event loop, inside a kernel) that owns the scene's
+        # OpenGL context: every update runs there (see _on_slider).
+        self._home_thread = threading.current_thread()
+        try:
+            self._home_loop = asyncio.get_running_loop()
+        except RuntimeError:
+            self._home_loop = None
+        self._pending_lock = threading.Lock()
+        self._update_pending = False
         self.view = self._make_view()
         self.update()
         for slider in self.sliders.values():
@@ -441,8 +451,27 @@ class Explorer:
         return self.numbers
 
     def _on_slider(self, change) -> None:
-        if not self._holding:
+        if self._holding:
+            return
+        if self._home_loop is None or threading.current_thread() is self._home_thread:
             self.update()
+            return
+        # JupyterLab sends widget messages to a kernel subshell, which runs them on a
+        # thread of its own. The scene's OpenGL context belongs to the thread that made
+        # the explorer, and rendering from another thread gives flipped or garbled
+        # pictures or crashes; so the update is handed to that thread's event loop.
+        # Moves that arrive meanwhile are folded into one update, which reads the
+        # sliders when it runs.
+        with self._pending_lock:
+            if self._update_pending:
+                return
+            self._update_pending = True
+        self._home_loop.call_soon_threadsafe(self._pending_update)
+
+    def _pending_update(self) -> None:
+        with self._pending_lock:
+            self._update_pending = False
+        self.update()
 
     def set(self, **values: float) -> dict:
         """Move several sliders at once (one update) and return the new numbers.
