@@ -11,11 +11,13 @@ The view follows the figure backend (see :func:`backend`):
 * ``"static"`` (the default, used by the tests and nbval): the plotter renders
   off-screen and the view is an ``ipywidgets.Image`` that receives a new PNG after
   every move;
-* ``"trame"``, ``"server"`` or ``"client"`` (trame-pyvista): the figures of
-  :mod:`course.figures` rotate and zoom with the mouse. The explorers can show
-  themselves in the trame viewer too (:data:`LIVE_EXPLORERS`), but that view is
-  off for now: in headless testing it went black once the sliders moved the
-  meshes, so explorers keep the static view under every backend.
+* ``"trame"``, ``"server"`` or ``"client"`` (trame-pyvista): the view is the trame
+  viewer, which the student also rotates and zooms with the mouse; a slider move
+  changes the meshes and pushes the new scene to it.
+
+Every update runs on the thread that made the explorer (see ``Explorer._on_slider``):
+JupyterLab delivers widget messages on a separate kernel thread, and an OpenGL
+context used from two threads draws flipped or garbled pictures or crashes.
 
 The same notebook cell works under every backend::
 
@@ -70,13 +72,9 @@ _KNOWN_BACKENDS = ("static", "html", *LIVE_BACKENDS)
 
 #: Fixed window size, so that stored outputs and screenshots do not depend on the screen.
 WINDOW_SIZE = (640, 480)
-#: Whether explorers show themselves in the trame viewer under a live backend.
-#: Off: in headless testing (JupyterLab, EGL, no GPU) the trame view of an explorer
-#: drew its first frame correctly, but once the sliders moved the meshes it went
-#: black, showed noise, or the kernel died. Under a live backend the explorers keep
-#: the static view (their sliders and numbers work the same) while the figures of
-#: course.figures rotate in trame.
-LIVE_EXPLORERS = False
+#: Whether explorers show themselves in the trame viewer under a live backend; with
+#: False they keep the static view there (sliders and numbers work the same).
+LIVE_EXPLORERS = True
 #: How long a change may wait for the trame server's render thread before failing.
 RENDER_TIMEOUT_SECONDS = 30.0
 #: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
@@ -392,6 +390,10 @@ class Explorer:
 
         skip_vtk_wasm()
         shown = show_trame(self.plotter, mode=self.backend)
+        # Keep the viewer at the window's size beside the sliders (a flex box shrinks it).
+        width, height = self.plotter.window_size
+        shown.layout = widgets.Layout(width=f"{width}px", height=f"{height}px",
+                                      min_width=f"{width}px")
         self._live_viewer = shown.viewer
         # Inside a kernel the trame server renders on a thread of its own. An OpenGL
         # context must not be used from two threads, so every later change of the

@@ -255,11 +255,37 @@ def test_unknown_backend_named():
         interactive.backend("matplotlib")
 
 
-def test_explorer_keeps_static_view_under_live_backend():
-    # LIVE_EXPLORERS is off: the trame view of an explorer is not trusted yet.
+def test_live_view_can_be_switched_off(monkeypatch):
+    # With LIVE_EXPLORERS off a live backend falls back to the static picture.
+    monkeypatch.setattr(interactive, "LIVE_EXPLORERS", False)
     explorer = interactive.explore_point_onto_plane(backend="trame")
     try:
         assert explorer.backend == "static"
         assert explorer.view.value[:8] == b"\x89PNG\r\n\x1a\n"
     finally:
         explorer.close()
+
+
+def test_slider_moves_from_another_thread_run_on_the_explorer_thread():
+    # As JupyterLab does: the widget message arrives on a kernel subshell thread.
+    import asyncio
+    import threading
+
+    async def scenario():
+        explorer = interactive.explore_ray_sphere(backend="static")
+        rendered_on = []
+        explorer.view.observe(lambda change: rendered_on.append(threading.current_thread()),
+                              names="value")
+        mover = threading.Thread(target=lambda: setattr(explorer.sliders["aim_up"], "value",
+                                                         20.0))
+        mover.start()
+        mover.join()
+        for _ in range(100):  # let the loop run the handed-over update
+            if rendered_on:
+                break
+            await asyncio.sleep(0.01)
+        explorer.close()
+        return rendered_on
+
+    rendered_on = asyncio.run(scenario())
+    assert rendered_on == [threading.main_thread()]
