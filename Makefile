@@ -5,13 +5,18 @@ ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 
 .PHONY: setup lab test benchmark exercises
 
+# Extra flags for JupyterLab, e.g. make lab LAB_ARGS="--port=8890"
+LAB_ARGS ?=
+
 setup:
 	bash scripts/setup.sh
 
 lab: setup
-	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser $(ALLOW_ROOT) --notebook-dir=notebooks
+	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser $(ALLOW_ROOT) --notebook-dir=notebooks $(LAB_ARGS)
 
-test: setup
+# The browser test (tests/test_browser.py) drives Debian's Chromium.
+test:
+	EXTRA_OS_PACKAGES="chromium chromium-driver" bash scripts/setup.sh
 	$(VENV)/bin/python -m pytest
 
 benchmark:

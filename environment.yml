@@ -17,9 +17,17 @@ dependencies:
   - jupyterlab>=4.4,<5
   - matplotlib>=3.9,<3.12
   - ipywidgets>=8.1,<9
+  - nbformat>=5.10,<6
+  - nbclient>=0.10,<0.12
+  - nbconvert>=7.16,<8
   # test
   - pytest>=8.3,<10
   - nbval>=0.11,<0.12
   - hypothesis>=6.100,<7
   - mpmath>=1.3,<2
   - pytest-xdist>=3.6,<4
+  # from PyPI: not all of these are packaged for conda-forge
+  - pip:
+      - trame-pyvista[jupyter]>=0.3.6,<0.4
+      - jupyterlab-rise>=0.43,<0.44
+      - playwright>=1.66,<2

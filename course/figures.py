@@ -38,6 +38,7 @@ the shortest way on the screen to where it overlaps no other label
 from __future__ import annotations
 
 import os
+import sys
 
 if not os.environ.get("DISPLAY"):
     # Without a display VTK first tries X and prints "bad X server connection" to
@@ -207,8 +208,23 @@ def use_backend(name: str | None = None) -> str:
     ``<PIL.Image.Image image mode=RGB size=800x600>``.
     """
     chosen = name or os.environ.get("COURSE_FIGURES_BACKEND") or "static"
+    if chosen != "static":
+        skip_vtk_wasm()
     pv.set_jupyter_backend(chosen)
     return chosen
+
+
+def skip_vtk_wasm() -> None:
+    """Keep trame from downloading VTK's WebAssembly build when its server starts.
+
+    trame-pyvista's server start loads trame-vtklocal when it is installed, and that
+    fetches VTK's WebAssembly files from the internet; without a network it leaves an
+    error in the notebook. The views the workbook uses (server-rendered images, vtk.js
+    for ``"client"`` and for exported HTML) do not need WebAssembly, so the module is
+    marked as absent, which trame-pyvista treats as "not installed".
+    """
+    if "trame.widgets.vtklocal" not in sys.modules:
+        sys.modules["trame.widgets.vtklocal"] = None
 
 
 use_backend()

@@ -81,18 +81,10 @@ RENDER_TIMEOUT_SECONDS = 30.0
 MULTI_SAMPLES = 0
 
 def skip_vtk_wasm() -> None:
-    """Keep trame from downloading VTK's WebAssembly build when its server starts.
+    """Keep trame from downloading VTK's WebAssembly build (see :func:`course.figures.skip_vtk_wasm`)."""
+    from course.figures import skip_vtk_wasm as skip
 
-    trame-pyvista's server start loads trame-vtklocal when it is installed, and that
-    fetches VTK's WebAssembly files from the internet; without a network it leaves
-    an error in the output. The views used here (server-rendered images, vtk.js for
-    ``"client"`` and for exported HTML) do not use WebAssembly, so the module is
-    marked as absent, which trame-pyvista treats as "not installed".
-    """
-    import sys
-
-    if "trame.widgets.vtklocal" not in sys.modules:
-        sys.modules["trame.widgets.vtklocal"] = None
+    skip()
 
 
 def _colours() -> dict[str, str]:

@@ -12,6 +12,7 @@ EXTRAS=${EXTRAS:-test}
 
 # Off-screen rendering without a display uses EGL (Mesa's llvmpipe): these four
 # Debian/Ubuntu packages provide libEGL, the Mesa EGL vendor library, GBM and swrast.
+# EXTRA_OS_PACKAGES adds more (`make test` adds chromium for the browser test).
 os_packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
@@ -24,7 +25,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then
     echo "Installing OS packages: ${missing[*]}"
     apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
   else
     echo "Missing OS packages for off-screen rendering: ${missing[*]}" >&2
     echo "Install them with: sudo apt-get install ${missing[*]}" >&2

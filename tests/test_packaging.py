@@ -36,7 +36,7 @@ def _conda_requirements() -> dict[str, str]:
         if line.startswith("dependencies:"):
             in_dependencies = True
             continue
-        if in_dependencies and line.strip().startswith("- "):
+        if in_dependencies and line.strip().startswith("- ") and not line.strip().endswith(":"):
             item = line.strip()[2:]
             name, specifier = _requirement(item)
             if name not in {"python", "pip"}:
