@@ -287,6 +287,9 @@ def _check_slides(page, notebook: Path) -> None:
 def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
     base, token = lab_server
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    # RISE saves the notebook before it renders the slides (autosave being off does not
+    # stop it): keep the committed file as it was, whatever the browser writes.
+    committed = notebook.read_bytes()
     context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
     try:
@@ -342,6 +345,8 @@ def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
         raise
     finally:
         context.close()
+        if notebook.read_bytes() != committed:
+            notebook.write_bytes(committed)
 
 
 def test_exported_figure_renders_from_disk(browser):
