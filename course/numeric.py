@@ -189,6 +189,12 @@ def _safe_rows(array: NDArray[np.float64]) -> NDArray[np.float64]:
 def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
     """Return unit directions û = u/|u| as an (N, 3) array; reject a zero direction."""
     array, single = _as_points(u, name, what="a direction")
+    return _unit_rows(array, name, single), single
+
+
+def _unit_rows(array: NDArray[np.float64], name: str, single: bool,
+               first_row: int = 0) -> NDArray[np.float64]:
+    """u/|u| for every row of a checked (N, 3) array; ``first_row`` numbers rows in messages."""
     lengths = np.sqrt(_row_dot(array, array))
     # The direction of u is that of k·u: rescale the rare rows whose |u|² left the float
     # range (checked on the lengths, which is cheaper than scanning every row first).
@@ -199,20 +205,20 @@ def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
     # scene to be small against, and (1e-20, 0, 0) normalises fine.
     degenerate = ~(lengths >= np.finfo(np.float64).tiny)
     if np.any(degenerate):
-        row = int(np.flatnonzero(degenerate)[0])
+        row = first_row + int(np.flatnonzero(degenerate)[0])
         where = "" if single else f" (row {row})"
         raise ValueError(
             f"{name} is the zero vector{where}; a direction needs a non-zero length so that "
             f"{name}/|{name}| is a unit vector"
         )
     # Dividing by exactly 1 changes nothing, so skip it when every length is exactly 1;
-    # each row then gets the same digits as it would in a call of its own.
+    # each row gets the same digits as it would in a call of its own either way.
     if np.all(lengths == 1.0):
-        return array, single
+        return array
     unit = np.empty_like(array)
     for axis in range(3):
         np.divide(array[:, axis], lengths, out=unit[:, axis])
-    return unit, single
+    return unit
 
 
 def _as_scalars(value: ArrayLike, name: str, *, positive: bool = False,
@@ -283,7 +289,7 @@ def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.flo
     """The a that solves A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0.
 
     a = −(n·P + D) / (n·v̂) for every row of ``origins`` (P) and ``directions`` (v̂),
-    unchecked: the caller has made sure that n·v̂ ≠ 0. This is the kernel that the
+    unchecked: where n·v̂ = 0 (or underflows) a is ±inf or NaN, without a warning. This is the kernel that the
     projections and the ray tracer share.
 
     Parameters
@@ -299,7 +305,10 @@ def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.flo
     -------
     a : (N,) float
     """
-    return -(origins @ normal + D) / (directions @ normal)
+    # A ray (nearly) parallel to the plane gives ±inf or NaN here, which a ray tracer
+    # reads as "no hit"; the checked functions refuse such rays before they get here.
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        return -(origins @ normal + D) / (directions @ normal)
 
 
 def _row_dot(X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -913,10 +922,16 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     """
     centre_point, radius = _as_sphere(centre, r)
     eyes = _as_points(E, "E", what="the eye")
-    directions = _as_directions(v, "v")
+    # The directions are normalised block by block below, while each block is in the
+    # CPU cache; here they are only checked for shape and finiteness.
+    directions = _as_points(v, "v", what="a direction")
     count, single = _common_count(E=eyes, v=directions)
     one_eye = eyes[1]
-    d_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
+    one_direction = directions[1]
+    if one_direction:
+        d_rows = np.broadcast_to(_unit_rows(directions[0], "v", True), (count, 3))
+    else:
+        d_rows = directions[0]
 
     centre_scale = float(np.max(np.abs(centre_point)))
     t1 = np.empty(count)
@@ -930,7 +945,8 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     for start in range(0, count, _RAYS_PER_BLOCK):
         block = slice(start, start + _RAYS_PER_BLOCK)
         eye = eyes[0][0] if one_eye else eyes[0][block]
-        _intersect_block(eye - centre_point, eye, d_rows[block], radius, centre_scale,
+        d_block = d_rows[block] if one_direction else _unit_rows(d_rows[block], "v", single, start)
+        _intersect_block(eye - centre_point, eye, d_block, radius, centre_scale,
                          t1[block], t2[block], t_visible[block], discriminant[block],
                          code[block], P1[block], P2[block])
     case = _CASE_NAMES[code]
@@ -956,11 +972,18 @@ def _intersect_block(f, eye, d, radius, centre_scale, t1, t2, t_visible, discrim
     # |miss distance − r| ≤ band, written for Δ = r² − miss²: −band(2r + band) ≤ Δ ≤ band(2r − band).
     two = delta > band * (2 * radius - band)
     tangent = (delta >= -band * (2 * radius + band)) & ~two
-    closest = -(fx * d[:, 0] + fy * d[:, 1] + fz * d[:, 2])
     t1[:] = np.where(two, near, np.nan)
     t2[:] = np.where(two, far, np.nan)
-    t1[tangent] = closest[tangent]
-    t2[tangent] = closest[tangent]
+    if np.any(tangent):
+        # Grazing rays: both roots collapse onto the closest approach t = −f·d̂.
+        grazing = d[tangent]
+        if f.ndim == 1:
+            closest = -(fx * grazing[:, 0] + fy * grazing[:, 1] + fz * grazing[:, 2])
+        else:
+            closest = -(fx[tangent] * grazing[:, 0] + fy[tangent] * grazing[:, 1]
+                        + fz[tangent] * grazing[:, 2])
+        t1[tangent] = closest
+        t2[tangent] = closest
     code[:] = 2 * two + tangent
     t_visible[:] = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
     for axis in range(3):

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from course import numeric
@@ -293,6 +293,15 @@ def test_colours_agree_with_a_per_pixel_pure_python_tracer():
 def test_nearest_hit_is_the_smallest_positive_t_of_single_calls(origin, direction):
     scene = rt.lecture_scene()
     d = np.asarray(direction) / np.linalg.norm(direction)
+    # Away from the knife edges where "hit" depends on the last digits, on which the
+    # tracer (Δ ≥ 0) and intersect_ray_sphere (a documented tangent band) may differ:
+    # an origin on a surface, a ray grazing a sphere.
+    A, B, C, D = scene.planes[0].plane
+    assume(abs(B * origin[1] + D) > 1e-6)
+    for sphere in scene.spheres:
+        f = np.asarray(origin) - sphere.centre
+        miss = np.linalg.norm(f - (f @ d) * d)
+        assume(abs(np.linalg.norm(f) - sphere.r) > 1e-6 and abs(miss - sphere.r) > 1e-6)
     t, index = rt.nearest_hits(scene, np.asarray(origin, dtype=float)[None, :], d[None, :])
     candidates = []
     for k, sphere in enumerate(scene.spheres):
@@ -300,10 +309,13 @@ def test_nearest_hit_is_the_smallest_positive_t_of_single_calls(origin, directio
         positive = [t for t in (hit.t1, hit.t2) if t > 0]  # NaN is never > 0
         if positive:
             candidates.append((min(positive), k))
-    A, B, C, D = scene.planes[0].plane
     facing = B * d[1]
-    if facing != 0 and -(B * origin[1] + D) / facing > 0:
-        candidates.append((-(B * origin[1] + D) / facing, len(scene.spheres)))
+    # A direction that all but grazes the floor (d_y ≈ 1e-311) meets it beyond any
+    # float: that is no hit, for the reference as for the tracer.
+    with np.errstate(over="ignore", divide="ignore"):
+        plane_t = -(B * origin[1] + D) / facing if facing != 0 else np.inf
+    if np.isfinite(plane_t) and plane_t > 0:
+        candidates.append((plane_t, len(scene.spheres)))
     if not candidates:
         assert index[0] == -1 and np.isnan(t[0])
     else:
