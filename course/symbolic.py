@@ -160,8 +160,7 @@ class SegmentOntoPlane:
     proof : Expr
         t_squared − t², simplified: exactly 0 for every û.
     unit_proof : Expr
-        t² − t_unit², which factors as l²·(û·n̂)²-free multiple of (|û|² − 1): zero
-        when û is a unit vector.
+        t² − t_unit², factored: l²·(|û|² − 1), zero when û is a unit vector.
     """
 
     Q: sp.Matrix
