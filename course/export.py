@@ -10,7 +10,8 @@ and writes
   self-contained HTML file (vtk.js and the scene inlined, no network needed) that
   students open from disk and rotate with the mouse;
 * ``site/handouts/NN_name.html``: the notebook with its stored outputs and figures,
-  converted by nbconvert;
+  converted by nbconvert, with a copy of MathJax beside it so that the formulas render
+  without a network;
 * ``site/index.html``: a page linking both for every notebook.
 
 Which scene is a notebook's key scene: the notebook's metadata can name one of
@@ -192,16 +193,46 @@ def export_scene(plotter, path: Path, title: str) -> Path:
     return path
 
 
+#: MathJax 3 (TeX to SVG, every extension and the fonts in one file), shipped with the
+#: workbook so that the handouts' formulas render without a network.
+MATHJAX = ROOT / "course" / "vendor" / "mathjax" / "tex-svg-full.js"
+
+# MathJax 3 reads its configuration from window.MathJax before it loads. Notebooks write
+# $…$ and $$…$$ and number equations with \tag.
+_MATHJAX_CONFIG = r"""<script>
+window.MathJax = {
+  tex: {inlineMath: [["$", "$"], ["\\(", "\\)"]], displayMath: [["$$", "$$"], ["\\[", "\\]"]],
+        processEscapes: true, processEnvironments: true, tags: "ams"},
+  svg: {fontCache: "global"}
+};
+</script>
+"""
+
+
 def export_handout(notebook_path: Path, path: Path) -> Path:
-    """Convert a notebook with its stored outputs to a standalone HTML page."""
+    """Convert a notebook with its stored outputs to a standalone HTML page.
+
+    The page loads nothing from the internet: MathJax is copied next to it
+    (``mathjax/tex-svg-full.js``), and require.js, which only widgets with stored
+    state would need, is left out.
+    """
+    import shutil
+
     import nbformat
     from nbconvert import HTMLExporter
 
     notebook = nbformat.read(notebook_path, as_version=4)
-    exporter = HTMLExporter(template_name="lab")
+    mathjax_url = "mathjax/" + MATHJAX.name
+    exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url)
     body, _ = exporter.from_notebook_node(notebook)
+    body = body.replace(f'<script src="{exporter.require_js_url}"></script>', "")
+    # The template's own configuration block is written for MathJax 2 and does nothing
+    # under MathJax 3; the configuration that MathJax 3 reads goes before the script.
+    body = body.replace(f'<script src="{mathjax_url}">', _MATHJAX_CONFIG + f'<script src="{mathjax_url}">', 1)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(body, encoding="utf-8")
+    (path.parent / "mathjax").mkdir(exist_ok=True)
+    shutil.copyfile(MATHJAX, path.parent / "mathjax" / MATHJAX.name)
     return path
 
 

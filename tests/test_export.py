@@ -109,6 +109,17 @@ def test_handout_carries_text_and_stored_pictures(site):
     assert "data:image/png;base64," + _tiny_png()[:40] in page
 
 
+def test_handout_loads_nothing_from_the_network(site):
+    out, _ = site
+    page = (out / "handouts" / "05_ray_meets_sphere.html").read_text(encoding="utf-8")
+    assert not re.search(r"""<(script|link|img)[^>]+(src|href)=["']?(https?:)?//""", page)
+    # MathJax 3, configured for $…$ before it loads, from the copy beside the handout.
+    config, script = page.index("window.MathJax"), page.index('src="mathjax/tex-svg-full.js"')
+    assert config < script
+    copied = out / "handouts" / "mathjax" / "tex-svg-full.js"
+    assert copied.read_bytes() == export.MATHJAX.read_bytes()
+
+
 def test_index_links_every_file(site):
     out, written = site
     index = (out / "index.html").read_text(encoding="utf-8")
