@@ -4,25 +4,70 @@ Every check takes the student's answer first and the exercise's given data after
 computes the expected answer with :mod:`course.numeric` or :mod:`course.symbolic`
 (one implementation of each formula), and returns a :class:`Feedback`, which a
 notebook displays as one line of text. A check never raises because of what the
-student passes: an unusable answer, or a student function that raises, becomes ✗
-feedback that says so. An unanswered placeholder ``...`` gives "not answered yet".
+student passes: an unusable answer, or a student function that raises, loops or
+calls ``exit()``, becomes ✗ feedback that says so. An unanswered placeholder ``...``
+gives "not answered yet". A bug in a check itself is reported as an "internal error
+in the check checks.<name>", never blamed on the answer or on the given data.
+
+One exercise, one cell
+----------------------
+A verdict depends only on the exercise's own data, whatever order the cells were
+run in (Run All, going back to an earlier exercise, ...). The exercise notebooks get
+this by binding everything to the exercise itself:
+
+* one code cell per exercise holds its given data, the answer line and the check
+  call, e.g. ::
+
+      P, camera, screen = (2, 4, 4), (0, 0, 0), (0, 0, 1, -1)
+      P1_in_front = [0.5, 1, 1]  ### SOLUTION
+      checks.perspective_point(P1_in_front, P, camera, screen)
+
+  so running the cell always judges the answer against the data shown above it;
+  the data is visible in one obvious place, where a lecturer edits it;
+* every answer has a name of its own within its set (``P1_in_front``,
+  ``P1_behind``, ...), and function exercises define functions with distinct
+  names. A grader that runs the whole notebook top to bottom and then its hidden
+  tests (as the solution notebooks' ``hidden-tests`` cell does, with the given
+  data written out) therefore finds each exercise's answer unambiguously;
+* checks of a function take no data from the notebook: their hidden cases live
+  here.
 
 Kinds of answer
 ---------------
-* a number (``int``, ``float``, a NumPy or SymPy number);
+* a finite real number: ``int``, ``float``, :class:`fractions.Fraction`,
+  :class:`decimal.Decimal`, a NumPy or SymPy number. Infinities, NaN and numbers
+  too large for a float (``10**400``, ``sp.oo``, ``sp.Float('1e400')``), also inside
+  a list, are "not a finite number";
 * a point or vector: three numbers as a list, tuple, NumPy array or SymPy Matrix;
-* a SymPy expression, compared by meaning: the difference with the expected
-  expression is evaluated at seeded random points (and, if that is inconclusive,
-  simplified), never by its printed form; a symbol the student made with the same
-  name as one of :mod:`course.symbolic` (e.g. their own ``sp.Symbol("l")``) counts
-  as that symbol;
+* a SymPy expression, compared by meaning on the exercise's domain (θ ∈ [0, π],
+  l ≥ 0, ...): the difference with the expected expression is evaluated at seeded
+  random points (and, if that is inconclusive, simplified), never by its printed
+  form; a symbol the student made with the same name as one of
+  :mod:`course.symbolic` (e.g. their own ``sp.Symbol("l")``) counts as that symbol;
 * ``None`` where the exercise asks "or None if there is nothing to see";
-* a function, run on hidden cases (edge cases included) listed in this module.
+* a function, run on hidden cases listed in this module (edge cases, both
+  orientations of every plane, ...) plus randomised cases drawn on every check
+  from a fixed-seed generator. Each call gets fresh copies of its arguments, and
+  each case runs under a time limit of :data:`TIME_LIMIT` seconds.
+
+The time limit
+--------------
+The student's function runs in a daemon thread that the check waits for in short
+slices (so Ctrl-C, "interrupt the kernel", still stops a check on every OS) up to
+:data:`TIME_LIMIT` seconds per case. Past it the verdict is ✗ "your function took
+longer than 2 s on …", and the thread is asked to stop by an asynchronous
+exception (it ends an endless Python loop; a ``time.sleep`` or a long NumPy call ends
+on its own, in the background). A thread, not a process or ``SIGALRM``: a function
+defined in a notebook cannot be sent to another process on Windows or macOS (spawn
+start method), and ``SIGALRM`` exists only on Unix and only in the main thread. The
+limit is read from the environment variable ``COURSE_CHECK_TIME_LIMIT`` (seconds)
+when the module is imported, and tests may set :data:`TIME_LIMIT` directly.
 
 Each check knows the traps of its exercise: plausible wrong answers (computed from
 the same given data) with a hint in the lecture's words. An answer that matches a
 trap gets that hint; any other wrong answer gets a description of what is wrong
-with it (not on the plane, not on the sphere, not linear in l, ...).
+with it (not on the plane, not on the sphere, not linear in l, ...). A hint points
+to the reason and the next step; only the ✓ message states the answer.
 
 Example
 -------
@@ -36,12 +81,23 @@ False
 
 from __future__ import annotations
 
+import copy
+import ctypes
+import decimal
+import fractions
 import functools
 import html
+import inspect
 import math
+import numbers
+import os
+import threading
+import time
+import traceback
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -51,7 +107,7 @@ from course import numeric
 from course import symbolic as sym
 
 __all__ = [
-    "Feedback",
+    "Feedback", "TIME_LIMIT",
     # 01 a point onto a plane
     "distance_to_plane", "sign_rule", "foot_of_perpendicular", "a_expression",
     "project_point_function",
@@ -74,6 +130,19 @@ RELATIVE = 1e-6
 CLOSE = 1e-2
 
 
+def _time_limit_from_environment(default: float = 2.0) -> float:
+    try:
+        value = float(os.environ.get("COURSE_CHECK_TIME_LIMIT", default))
+    except ValueError:
+        return default
+    return value if math.isfinite(value) and value > 0 else default
+
+
+#: Seconds a student's function may take on one hidden case (about 2 s; see "The time
+#: limit" above). Generous: every correct function in the exercises takes well under 1 ms.
+TIME_LIMIT = _time_limit_from_environment()
+
+
 # --------------------------------------------------------------------------------------
 # Feedback
 # --------------------------------------------------------------------------------------
@@ -81,11 +150,12 @@ CLOSE = 1e-2
 
 @dataclass(frozen=True)
 class Feedback:
-    """The outcome of a check: ``status`` is "correct", "wrong" or "unanswered".
+    """The outcome of a check: ``status`` is "correct", "wrong", "unanswered" or "error".
 
-    Displayed (text/plain and HTML) as one line: ✓ or ✗ and the message, or
-    "… not answered yet". The text is deterministic so that stored notebook
-    outputs compare equal on every run.
+    Displayed (text/plain and HTML) as one line: ✓ or ✗ and the message,
+    "… not answered yet", or "⚠ internal error in the check …" (a bug in the
+    workbook, not in the answer). The text is deterministic so that stored
+    notebook outputs compare equal on every run.
     """
 
     status: str
@@ -98,13 +168,14 @@ class Feedback:
 
     @property
     def symbol(self) -> str:
-        return {"correct": "✓", "wrong": "✗", "unanswered": "…"}[self.status]
+        return {"correct": "✓", "wrong": "✗", "unanswered": "…", "error": "⚠"}[self.status]
 
     def __repr__(self) -> str:
         return f"{self.symbol} {self.message}"
 
     def _repr_html_(self) -> str:
-        colour = {"correct": "#1a7f37", "wrong": "#cf222e", "unanswered": "#6e7781"}[self.status]
+        colour = {"correct": "#1a7f37", "wrong": "#cf222e", "unanswered": "#6e7781",
+                  "error": "#9a6700"}[self.status]
         return (f'<div style="color: {colour}; font-family: sans-serif;">'
                 f"<b>{self.symbol}</b> {html.escape(self.message)}</div>")
 
@@ -124,25 +195,85 @@ NOT_WRITTEN = Feedback(
     "replace the ... in its body with your code and run the cell again.")
 
 
+class _GivenDataError(Exception):
+    """The exercise's given data (not the answer) cannot be used."""
+
+
+#: How each name of given data is checked before a check runs.
+_POINT_NAMES = {"P", "camera", "E", "centre", "X"}
+_DIRECTION_NAMES = {"u", "v"}
+_PLANE_NAMES = {"plane", "screen"}
+
+
+def _check_given(name: str, value: Any) -> None:
+    """Refuse given data that no exercise could have, in the lecture's words."""
+    try:
+        if name in _PLANE_NAMES:
+            numeric.as_plane(value, name)
+        elif name in _POINT_NAMES or name in _DIRECTION_NAMES:
+            coordinates = np.asarray(value, dtype=float)
+            if coordinates.shape != (3,):
+                raise ValueError(f"{name} has shape {coordinates.shape}; it needs 3 coordinates (x, y, z)")
+            if not np.all(np.isfinite(coordinates)):
+                raise ValueError(f"{name} contains a number that is not finite")
+            if name in _DIRECTION_NAMES and not np.any(coordinates):
+                raise ValueError(f"the direction {name} is the zero vector")
+        elif name in ("l", "r", "theta", "phi"):
+            number = float(value)
+            if not math.isfinite(number):
+                raise ValueError(f"{name} is not a finite number")
+            if name == "r" and number <= 0:
+                raise ValueError("the radius r must be positive")
+            if name == "l" and number < 0:
+                raise ValueError("the length l must be ≥ 0")
+    except (ValueError, TypeError, OverflowError) as problem:
+        raise _GivenDataError(f"{problem}") from None
+
+
+def _raised_by_numeric(problem: BaseException) -> bool:
+    """True when course.numeric refused the data (its ValueError, raised in numeric.py)."""
+    frames = traceback.extract_tb(problem.__traceback__)
+    return (isinstance(problem, (ValueError, TypeError)) and bool(frames)
+            and Path(frames[-1].filename).name == Path(numeric.__file__).name)
+
+
 def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
     """Make a check safe to call with anything.
 
     An unanswered ``...`` is reported before any work is done (the student notebook
-    stays fast), and given data that the course's own functions refuse (say, after a
-    student edited P to two numbers) is reported as ✗ with that refusal, never raised.
+    stays fast). Given data that no exercise could have (P of two numbers, a plane
+    (0, 0, 0, 1), ...), or that :mod:`course.numeric` refuses, is reported as ✗ "the
+    exercise's given data cannot be used". Any other exception is a bug in the check
+    and is reported as an internal error naming the check. KeyboardInterrupt (Ctrl-C)
+    passes through.
     """
+    parameters = list(inspect.signature(check).parameters)[1:]
+
     @functools.wraps(check)
     def safe_check(answer: Any, *given: Any, **named: Any) -> Feedback:
         if answer is Ellipsis or any(value is Ellipsis for value in (*given, *named.values())):
             return NOT_ANSWERED
         try:
+            bound = dict(zip(parameters, given)) | named
+            for name, value in bound.items():
+                _check_given(name, value)
             with warnings.catch_warnings(), np.errstate(all="ignore"):
                 warnings.simplefilter("ignore")
                 return check(answer, *given, **named)
+        except _GivenDataError as problem:
+            return _given_data_problem(problem)
         except Exception as problem:
-            return _wrong(f"the exercise's given data cannot be used: {type(problem).__name__}: "
-                          f"{problem}. Re-run the cell that defines it, unchanged.")
+            if _raised_by_numeric(problem):
+                return _given_data_problem(problem)
+            return Feedback("error", f"internal error in the check checks.{check.__name__}: "
+                                     f"{type(problem).__name__}: {problem}. This is a bug in the "
+                                     "workbook, not in your answer; please tell your lecturer.")
     return safe_check
+
+
+def _given_data_problem(problem: BaseException) -> Feedback:
+    return _wrong(f"the exercise's given data cannot be used: {problem}. This check judges the "
+                  "data written in its own cell; restore the data as given and run the cell again.")
 
 
 class _Unusable(Exception):
@@ -167,28 +298,52 @@ def _describe(value: Any) -> str:
     return f"a {type(value).__name__}"
 
 
+_NON_FINITE = (sp.oo, -sp.oo, sp.zoo, sp.nan)
+
+
+def _not_finite(what: str, shown: str) -> _Unusable:
+    return _Unusable(f"{what} is {shown}, which is not a finite number (a division by zero, "
+                     "or a number too large for a float?)")
+
+
 def _to_float(value: Any, what: str) -> float:
+    """A finite real float from any number type; ∞, NaN and overflow are refused."""
     if isinstance(value, (bool, np.bool_)):
         raise _Unusable(f"{what} should be a number, not {value}")
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.reshape(()).item() if value.dtype != object else value.reshape(-1)[0]
     if isinstance(value, sp.Basic):
+        if not isinstance(value, sp.Expr):
+            raise _Unusable(f"{what} should be a number, not {_describe(value)}")
         if value.free_symbols:
             raise _Unusable(f"{what} should be a number, but it contains the symbols "
                             f"{_symbol_names(value)}; substitute the given numbers")
+        if value.has(*_NON_FINITE):
+            raise _not_finite(what, sp.sstr(value))
         try:
-            number = complex(sp.N(value))
-        except (TypeError, ValueError):
+            number = complex(sp.N(value, 20))
+        except (TypeError, ValueError, OverflowError):
             raise _Unusable(f"{what} should be a number, not {value}") from None
+        if not (math.isfinite(number.real) and math.isfinite(number.imag)):
+            raise _not_finite(what, sp.sstr(sp.N(value, 6)))
         if abs(number.imag) > 1e-12 * max(1.0, abs(number.real)):
             raise _Unusable(f"{what} should be a real number, but it is {number:.6g}: "
                             "a square root of a negative number?")
         return float(number.real)
-    if isinstance(value, np.ndarray) and value.size == 1:
-        value = value.reshape(()).item()
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        number = float(value)
+    if isinstance(value, (complex, np.complexfloating)):
+        if value.imag != 0:
+            raise _Unusable(f"{what} should be a real number, not the complex number {value}")
+        value = value.real
+    if isinstance(value, (numbers.Real, decimal.Decimal, np.integer, np.floating)):
+        try:
+            number = float(value)
+        except OverflowError:
+            raise _not_finite(what, f"a number with {len(str(abs(int(value))))} digits") from None
+        except (TypeError, ValueError, ArithmeticError):
+            raise _Unusable(f"{what} should be a number, not {_describe(value)}") from None
         if not math.isfinite(number):
-            raise _Unusable(f"{what} is {number}; it should be a finite number "
-                            "(a division by zero, or a square root of a negative number?)")
+            raise _not_finite(what, str(number) if not isinstance(value, numbers.Integral)
+                              else f"a number with {len(str(abs(int(value))))} digits")
         return number
     raise _Unusable(f"{what} should be a number, not {_describe(value)}")
 
@@ -203,7 +358,7 @@ def _to_vector(value: Any, what: str, size: int = 3) -> np.ndarray:
     items = np.asarray(value, dtype=object).reshape(-1) if isinstance(value, np.ndarray) else list(value)
     if len(items) != size:
         raise _Unusable(f"{what} should have {size} numbers, but it has {len(items)}")
-    return np.array([_to_float(item, f"each number of {what}") for item in items])
+    return np.array([_to_float(item, f"a number of {what}") for item in items])
 
 
 def _symbol_names(expression: sp.Basic) -> str:
@@ -220,10 +375,14 @@ def _to_expression(value: Any, what: str, allowed: Sequence[sp.Symbol]) -> sp.Ex
             raise _Unusable(f"{what}: SymPy cannot read the text {value!r}") from None
     if isinstance(value, (bool, np.bool_)) or value is None:
         raise _Unusable(f"{what} should be a SymPy expression, not {value}")
-    if isinstance(value, (int, float, np.integer, np.floating)):
-        value = sp.sympify(value.item() if isinstance(value, np.generic) else value)
+    if isinstance(value, (numbers.Real, decimal.Decimal, np.integer, np.floating)) \
+            and not isinstance(value, sp.Basic):
+        value = sp.Rational(value) if isinstance(value, fractions.Fraction) else sp.sympify(_to_float(value, what))
     if not isinstance(value, sp.Expr):
         raise _Unusable(f"{what} should be a SymPy expression, not {_describe(value)}")
+    if value.has(*_NON_FINITE):
+        raise _Unusable(f"{what} contains {', '.join(sp.sstr(s) for s in _NON_FINITE if value.has(s))}: "
+                        "it is not a finite number")
     unknown = [s for s in value.free_symbols if str(s) not in by_name]
     if unknown:
         names = ", ".join(sorted(str(s) for s in unknown))
@@ -239,6 +398,9 @@ def _to_expression(value: Any, what: str, allowed: Sequence[sp.Symbol]) -> sp.Ex
 
 
 def _close(x: float, y: float, rtol: float = RELATIVE) -> bool:
+    """Relatively close; never for a non-finite number (∞ ≤ ∞ must not pass)."""
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return False
     return abs(x - y) <= rtol * max(1.0, abs(x), abs(y))
 
 
@@ -251,37 +413,51 @@ def _same_number(x: float | None, y: float | None, rtol: float = RELATIVE) -> bo
 def _same_point(X: np.ndarray | None, Y: np.ndarray | None, rtol: float = RELATIVE) -> bool:
     if X is None or Y is None:
         return X is None and Y is None
+    X, Y = np.asarray(X, dtype=float), np.asarray(Y, dtype=float)
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(Y))):
+        return False
     scale = max(1.0, float(np.max(np.abs(X))), float(np.max(np.abs(Y))))
-    return bool(np.all(np.abs(np.asarray(X) - np.asarray(Y)) <= rtol * scale))
+    return bool(np.all(np.abs(X - Y) <= rtol * scale))
+
+
+#: Where the exercises' symbols live: θ is the polar angle, l a length; the other
+#: symbols take either sign, so that an |a| is told apart from ±a.
+_DOMAINS = {"theta": (0.05, math.pi - 0.05), "phi": (-math.pi, math.pi), "l": (0.3, 4.0)}
 
 
 def _sample_points(symbols: Sequence[sp.Symbol], count: int = 8) -> list[dict]:
-    """Seeded values of either sign, 0.4 ≤ |value| ≤ 2.3, for every symbol.
+    """Seeded values for every symbol on the exercise's domain.
 
-    Both signs, so that an |a| is told apart from ±a; away from 0 and from the simple
-    poles of the expressions in the exercises.
+    θ ∈ (0, π) (the polar range, where |sin θ| = sin θ), φ ∈ (−π, π), l ∈ (0.3, 4);
+    every other symbol 0.4 ≤ |value| ≤ 2.3 of either sign, away from 0 and from the
+    simple poles of the expressions in the exercises.
     """
     rng = np.random.default_rng(20240419)
     points = []
     for _ in range(count):
-        magnitudes = rng.uniform(0.4, 2.3, len(symbols))
-        signs = rng.choice([-1.0, 1.0], len(symbols))
-        points.append({s: sp.Float(float(m * g), 30) for s, m, g in zip(symbols, magnitudes, signs)})
+        point = {}
+        for s in symbols:
+            if str(s) in _DOMAINS:
+                low, high = _DOMAINS[str(s)]
+                point[s] = sp.Float(float(rng.uniform(low, high)), 30)
+            else:
+                point[s] = sp.Float(float(rng.uniform(0.4, 2.3) * rng.choice([-1.0, 1.0])), 30)
+        points.append(point)
     return points
 
 
 def _same_expression(answer: sp.Expr, expected: sp.Expr, symbols: Sequence[sp.Symbol]) -> bool:
-    """Equal by meaning: the difference vanishes at random points (or simplifies to 0)."""
+    """Equal by meaning on the domain: the difference vanishes at random points (or simplifies to 0)."""
     difference = answer - expected
     inconclusive = False
     for point in _sample_points(symbols):
         try:
             value = complex(difference.subs(point).evalf(30))
             scale = max(1.0, abs(complex(expected.subs(point).evalf(30))))
-        except (TypeError, ValueError, ZeroDivisionError):
+        except (TypeError, ValueError, ZeroDivisionError, OverflowError):
             inconclusive = True
             continue
-        if not (math.isfinite(value.real) and math.isfinite(value.imag)):
+        if not (math.isfinite(value.real) and math.isfinite(value.imag) and math.isfinite(scale)):
             inconclusive = True
             continue
         if abs(value) > 1e-12 * scale:
@@ -314,8 +490,8 @@ def _judge(answer: Any, read: Callable[[Any], Any], expected: Any, same: Callabl
            otherwise: str = "that is not the expected answer.") -> Feedback:
     """Read the answer, compare it with the expected one, then with each trap.
 
-    Every exception raised while reading or comparing the answer becomes ✗ feedback:
-    the student sees what is wrong with their answer, never the checker's traceback.
+    Every exception raised while reading the answer becomes ✗ feedback: the student
+    sees what is wrong with their answer, never the checker's traceback.
     """
     if answer is Ellipsis:
         return NOT_ANSWERED
@@ -325,6 +501,8 @@ def _judge(answer: Any, read: Callable[[Any], Any], expected: Any, same: Callabl
         return _wrong(f"{problem}.")
     except Exception as problem:  # the student's object misbehaved while being read
         return _wrong(f"your answer could not be read: {type(problem).__name__}: {problem}")
+    # The value is now a float, an array or an expression the comparisons can handle: an
+    # exception from here on is the check's own (reported by _exercise as an internal error).
     try:
         if same(value, expected):
             return _correct(success)
@@ -335,8 +513,8 @@ def _judge(answer: Any, read: Callable[[Any], Any], expected: Any, same: Callabl
             described = diagnose(value)
             if described:
                 return _wrong(described)
-    except Exception as problem:
-        return _wrong(f"your answer could not be compared: {type(problem).__name__}: {problem}")
+    except _Unusable as problem:
+        return _wrong(f"{problem}.")
     return _wrong(otherwise)
 
 
@@ -394,45 +572,116 @@ def _capitalised(hint: str) -> str:
     return hint[0].upper() + hint[1:] if hint[:1].isascii() else hint
 
 
-def _copy_argument(argument: Any) -> Any:
-    return argument.copy() if isinstance(argument, np.ndarray) else argument
+class _StopStudentFunction(BaseException):
+    """Raised inside a student's function that ran past the time limit (or on Ctrl-C)."""
+
+
+class _TimedOut(Exception):
+    """The student's function did not return within the time limit."""
+
+
+def _stop(worker: threading.Thread) -> None:
+    """Ask a runaway thread to stop: an exception raised at its next Python instruction.
+
+    CPython's PyThreadState_SetAsyncExc exists on every OS. Where it is missing (other
+    Pythons), the daemon thread is left to finish on its own.
+    """
+    try:
+        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(worker.ident),
+                                                   ctypes.py_object(_StopStudentFunction))
+    except (AttributeError, TypeError, ValueError):
+        pass
+
+
+def _run_student_function(function: Callable[..., Any], arguments: tuple, limit: float) -> tuple[str, Any]:
+    """Call function(*arguments) in a thread; ("returned", value) or ("raised", exception).
+
+    Raises _TimedOut past ``limit`` seconds. The wait is cut into short slices so that
+    KeyboardInterrupt (Ctrl-C, "interrupt the kernel") reaches this thread on every OS;
+    it stops the student's function and passes through.
+    """
+    outcome: dict[str, Any] = {}
+
+    def call() -> None:
+        try:
+            with np.errstate(all="ignore"):
+                outcome["returned"] = function(*arguments)
+        except BaseException as problem:  # SystemExit from exit() too: reported, never raised
+            outcome["raised"] = problem
+
+    worker = threading.Thread(target=call, name="student function (course.checks)", daemon=True)
+    deadline = time.monotonic() + limit
+    worker.start()
+    try:
+        while worker.is_alive():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            worker.join(min(remaining, 0.05))
+    except BaseException:
+        _stop(worker)
+        raise
+    if worker.is_alive():
+        _stop(worker)
+        raise _TimedOut
+    if "raised" in outcome:
+        return "raised", outcome["raised"]
+    return "returned", outcome.get("returned")
+
+
+def _raised_text(problem: BaseException) -> str:
+    if isinstance(problem, SystemExit):
+        return ("called exit() (SystemExit): a function ends with return and its answer; "
+                "exit() would stop the whole program")
+    return f"raised {type(problem).__name__}: {problem}"
+
+
+def _is_nan_result(returned: Any) -> bool:
+    """A NaN (or an array with a NaN) where the answer is None."""
+    try:
+        values = np.asarray(returned, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return False
+    return values.size > 0 and bool(np.any(np.isnan(values)))
 
 
 def _check_function(function: Any, cases: Sequence[_Case], expected_of: Callable[..., Any],
                     read: Callable[[Any], Any], same: Callable[[Any, Any, float], bool],
                     traps_of: Callable[..., Sequence[_Trap]], what: str, name: str,
-                    none_means: str = "") -> Feedback:
+                    none_means: str = "", nothing: str = "there is nothing to see") -> Feedback:
     """Run the student's function on every hidden case; report the first failure.
 
+    Every call gets a deep copy of the case's arguments (the hidden table stays
+    intact whatever the function does to its inputs) and runs under TIME_LIMIT.
     ``none_means`` tells a student whose function raised where None was expected
-    what None stands for (e.g. "return None when the camera cannot see P").
+    what None stands for (e.g. "return None when the camera cannot see P");
+    ``nothing`` names the situation in which the answer is None (for NaN returns).
     """
     if function is Ellipsis:
         return NOT_ANSWERED
     if not callable(function):
         return _wrong(f"pass your function itself (e.g. {name}, without brackets), "
                       f"not {_describe(function)}.")
+    limit = float(TIME_LIMIT)
+    expected_values = [expected_of(*copy.deepcopy(case.arguments)) for case in cases]
     results = []
     for case in cases:
-        arguments = tuple(_copy_argument(argument) for argument in case.arguments)
         try:
-            with warnings.catch_warnings(), np.errstate(all="ignore"):
-                warnings.simplefilter("ignore")
-                returned = function(*arguments)
-        except Exception as problem:
-            results.append((case, "raised", problem))
-            continue
-        results.append((case, "returned", returned))
+            kind, returned = _run_student_function(function, copy.deepcopy(case.arguments), limit)
+        except _TimedOut:
+            return _wrong(f"your function took longer than {limit:g} s on {case.description}: "
+                          "is there an endless loop?")
+        results.append((case, kind, returned))
     if all(kind == "returned" and returned is None for _, kind, returned in results):
-        expected_none = all(expected_of(*case.arguments) is None for case in cases)
-        if not expected_none:
+        if not all(expected is None for expected in expected_values):
             return NOT_WRITTEN
-    for case, kind, returned in results:
-        expected = expected_of(*case.arguments)
+    for (case, kind, returned), expected in zip(results, expected_values):
         if kind == "raised":
             hint = f" {none_means}." if expected is None and none_means else ""
-            return _wrong(f"for {case.description}, your function raised "
-                          f"{type(returned).__name__}: {returned}.{hint}")
+            return _wrong(f"for {case.description}, your function {_raised_text(returned)}.{hint}")
+        if expected is None and returned is not None and _is_nan_result(returned):
+            return _wrong(f"for {case.description}, your function returned nan: when {nothing}, "
+                          "the function returns None, not NaN (NaN is no answer a caller can test).")
         try:
             value = _optional(read)(returned)
         except _Unusable as problem:
@@ -440,22 +689,38 @@ def _check_function(function: Any, cases: Sequence[_Case], expected_of: Callable
         except Exception as problem:
             return _wrong(f"for {case.description}, what your function returned could not be "
                           f"read: {type(problem).__name__}: {problem}.")
-        try:
-            if same(value, expected, case.rtol):
-                continue
-            shown = "None" if value is None else (
-                _fmt(value) if np.ndim(value) == 0 else _fmt_point(value))
-            for trap in traps_of(*case.arguments):
-                if same(value, trap.wrong, case.rtol):
-                    return _wrong(f"for {case.description}, your function returned {shown}. "
-                                  f"{_capitalised(trap.hint)}")
-            wanted = "None" if expected is None else what
-            return _wrong(f"for {case.description}, your function returned {shown}, "
-                          f"which is not {wanted}.")
-        except Exception as problem:
-            return _wrong(f"for {case.description}, what your function returned could not be "
-                          f"compared: {type(problem).__name__}: {problem}.")
-    return _correct(f"your function passes all {len(cases)} hidden cases, edge cases included.")
+        if same(value, expected, case.rtol):
+            continue
+        shown = "None" if value is None else (
+            _fmt(value) if np.ndim(value) == 0 else _fmt_point(value))
+        for trap in traps_of(*copy.deepcopy(case.arguments)):
+            if same(value, trap.wrong, case.rtol):
+                return _wrong(f"for {case.description}, your function returned {shown}. "
+                              f"{_capitalised(trap.hint)}")
+        if expected is None:
+            return _wrong(f"for {case.description}, your function returned {shown}, but "
+                          f"{nothing} in this case: what does the exercise ask for then?")
+        return _wrong(f"for {case.description}, your function returned {shown}, "
+                      f"which is not {what}.")
+    return _correct(f"your function passes all {len(cases)} hidden cases, edge cases and "
+                    "randomised cases included.")
+
+
+def _shown(value: Any) -> str:
+    """A given value as the feedback shows it: (1, 2.5, −3) or 0.75."""
+    if np.ndim(value) == 0:
+        return _fmt(float(value))
+    return "(" + ", ".join(_fmt(float(c)) for c in np.asarray(value, dtype=float)) + ")"
+
+
+def _random_case(names: Sequence[str], arguments: tuple, rtol: float = RELATIVE) -> _Case:
+    described = ", ".join(f"{name} = {_shown(value)}" for name, value in zip(names, arguments))
+    return _Case(arguments, f"the randomised case {described}", rtol)
+
+
+def _flipped(plane: Any) -> tuple:
+    """The same plane with every coefficient negated: the other orientation of its normal."""
+    return tuple(-float(c) for c in plane)
 
 
 # ======================================================================================
@@ -627,11 +892,29 @@ _PROJECT_POINT_CASES = (
 )
 
 
+def _project_point_cases() -> list[_Case]:
+    """The named cases, each plane also with its coefficients negated, and randomised cases."""
+    cases = list(_PROJECT_POINT_CASES)
+    cases += [_Case((P, _flipped(plane)), f"{description}, written with every coefficient negated")
+              for (P, plane), description, _ in ((c.arguments, c.description, c.rtol)
+                                                 for c in _PROJECT_POINT_CASES)]
+    rng = np.random.default_rng(1_06)
+    for index in range(8):
+        normal = rng.integers(-4, 5, 3).astype(float)
+        if not normal.any():
+            normal[index % 3] = 2.0
+        P = rng.uniform(-6, 6, 3).round(2)
+        plane = (*normal, round(float(rng.uniform(-6, 6)), 2))
+        kind = (list, tuple, np.array)[index % 3]
+        cases.append(_random_case(("P", "plane"), (kind(P), kind(plane))))
+    return cases
+
+
 @_exercise
 def project_point_function(function: Any) -> Feedback:
     """Exercise: ``project_point(P, plane)`` returning P₁, on hidden cases."""
     return _check_function(
-        function, _PROJECT_POINT_CASES,
+        function, _project_point_cases(),
         lambda P, plane: numeric.project_point_onto_plane(P, plane),
         lambda v: _to_vector(v, "P₁"), _same_point, _foot_traps,
         "the foot of the perpendicular P₁", "project_point")
@@ -685,7 +968,12 @@ _SAMPLE_LENGTHS = tuple(float(value) for value in np.random.default_rng(7).unifo
 def _same_function_of_l(answer: sp.Expr, reference: Callable[[float], float]) -> bool:
     """The expression t(l) equals the reference function at every sample length."""
     for length in _SAMPLE_LENGTHS:
-        value = complex(answer.subs(sym.l, length).evalf(30))
+        try:
+            value = complex(answer.subs(sym.l, length).evalf(30))
+        except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+            raise _Unusable(f"your t(l) has no number value at l = {_fmt(length)}") from None
+        if not (math.isfinite(value.real) and math.isfinite(value.imag)):
+            raise _Unusable(f"your t(l) at l = {_fmt(length)} is not a finite number")
         wanted = reference(length)
         if abs(value.imag) > 1e-12 or not _close(value.real, wanted, 1e-9):
             return False
@@ -693,7 +981,15 @@ def _same_function_of_l(answer: sp.Expr, reference: Callable[[float], float]) ->
 
 
 def _is_linear_in_l(expression: sp.Expr) -> bool:
-    return sp.simplify(sp.diff(expression, sym.l, 2)) == 0
+    """d²t/dl² vanishes: at the sample lengths first (fast), then symbolically."""
+    second = sp.diff(expression, sym.l, 2)
+    try:
+        values = [complex(second.subs(sym.l, length).evalf(20)) for length in _SAMPLE_LENGTHS]
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+        values = None
+    if values is not None and any(abs(value) > 1e-9 for value in values):
+        return False
+    return sp.simplify(second) == 0
 
 
 def _judge_t_of_l(answer: Any, reference: Callable[[float], float], success: str,
@@ -755,11 +1051,31 @@ _IMAGE_LENGTH_CASES = (
 )
 
 
+def _image_length_cases() -> list[_Case]:
+    cases = list(_IMAGE_LENGTH_CASES)
+    cases += [_Case((*c.arguments[:3], _flipped(c.arguments[3])),
+                    f"{c.description}, the plane's coefficients negated") for c in _IMAGE_LENGTH_CASES]
+    rng = np.random.default_rng(2_04)
+    for index in range(8):
+        normal = rng.integers(-4, 5, 3).astype(float)
+        if not normal.any():
+            normal[index % 3] = 3.0
+        u = rng.integers(-4, 5, 3).astype(float)
+        if not u.any():
+            u[(index + 1) % 3] = -2.0
+        P = rng.uniform(-5, 5, 3).round(2)
+        length = round(float(rng.uniform(0.5, 6)), 2)
+        plane = (*normal, round(float(rng.uniform(-5, 5)), 2))
+        kind = (list, tuple, np.array)[index % 3]
+        cases.append(_random_case(("P", "u", "l", "plane"), (kind(P), kind(u), length, kind(plane))))
+    return cases
+
+
 @_exercise
 def image_length_function(function: Any) -> Feedback:
     """Exercise: ``image_length(P, u, l, plane)`` returning t, on hidden cases."""
     return _check_function(
-        function, _IMAGE_LENGTH_CASES,
+        function, _image_length_cases(),
         lambda P, u, l, plane: numeric.project_segment_onto_plane(P, u, l, plane)[2],
         lambda v: _to_float(v, "t"), _same_number, _orthogonal_traps,
         "the length t of the image P₁Q₁", "image_length")
@@ -787,16 +1103,16 @@ def _perspective_traps(P: Any, camera: Any, screen: Any) -> list[_Trap]:
     offset = point - eye
     if abs(h) <= 1e-12 * max(1.0, float(np.max(np.abs(eye)))):
         traps.append(_Trap(eye, "the camera lies on its screen: a = 0 for every P, so every ray "
-                                "from it meets the screen at the camera itself; nothing can be "
-                                "projected, and the answer is None."))
+                                "from it meets the screen at the camera itself. Can such a camera "
+                                "project anything?"))
         return traps
     if np.linalg.norm(offset) > 0 and abs(offset @ n) > 0:
         v = offset / np.linalg.norm(offset)
         a = h / (v @ n)
         if a < 0:
             traps.append(_Trap(eye + a * v, "that point is on the screen, but a < 0: the ray from the "
-                                            "camera meets the screen behind the camera. P is behind "
-                                            "the camera and not visible; the answer is None."))
+                                            "camera meets the screen behind the camera. Look at where "
+                                            "P is: can the camera see it?"))
         traps.append(_Trap(eye + v * abs(h) / np.linalg.norm(n),
                            "a is measured along v̂, not along the normal: solve "
                            "A(x_c + a·v_x) + B(y_c + a·v_y) + C(z_c + a·v_z) + D = 0 for a."))
@@ -898,7 +1214,7 @@ def perspective_image_length(t: Any, P: Any, u: Any, l: Any, camera: Any, screen
                 bogus = float(np.linalg.norm(eye + b * w - P1))
                 traps.append(_Trap(bogus, "Q is behind the camera (b < 0): the segment crosses the "
                                           "camera's plane, so its image runs off the screen to infinity; "
-                                          "|P₁Q₁| measures a bogus Q₁. The answer is None."))
+                                          "|P₁Q₁| measures a bogus Q₁. Does PQ have a finite image at all?"))
     success = (f"t = {_fmt(expected)}." if expected is not None else
                "None: PQ crosses the camera's plane, so it has no finite image.")
     return _judge(t, _optional(lambda v: _to_float(v, "t")), expected, _same_number, success,
@@ -927,14 +1243,47 @@ _PERSPECTIVE_CASES = (
 )
 
 
+_PERSPECTIVE_OFF_ORIGIN = (
+    _Case((np.array([2.0, 4.0, 4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, -1.0, 1.0)),
+          "P = (2, 4, 4), the camera at the origin and the screen z = 1 written as −z + 1 = 0"),
+    _Case((np.array([2.0, 4.0, -4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, -1.0, 1.0)),
+          "P = (2, 4, −4) behind the camera, the screen z = 1 written as −z + 1 = 0"),
+    _Case((np.array([3.0, -1.0, -6.0]), np.array([1.0, 2.0, -1.0]), (0.0, 0.0, 1.0, 3.0)),
+          "P = (3, −1, −6), the camera at (1, 2, −1) looking down at the screen z = −3"),
+    _Case((np.array([3.0, -1.0, 4.0]), np.array([1.0, 2.0, -1.0]), (0.0, 0.0, 1.0, 3.0)),
+          "P = (3, −1, 4) behind the camera at (1, 2, −1) (screen z = −3)"),
+)
+
+
+def _perspective_cases() -> list[_Case]:
+    cases = list(_PERSPECTIVE_CASES) + list(_PERSPECTIVE_OFF_ORIGIN)
+    cases += [_Case((*c.arguments[:2], _flipped(c.arguments[2])),
+                    f"{c.description}, the screen's coefficients negated") for c in _PERSPECTIVE_CASES]
+    rng = np.random.default_rng(3_06)
+    while len(cases) < len(_PERSPECTIVE_CASES) * 2 + len(_PERSPECTIVE_OFF_ORIGIN) + 10:
+        camera = rng.uniform(-3, 3, 3).round(2)
+        normal = rng.integers(-3, 4, 3).astype(float)
+        P = rng.uniform(-6, 6, 3).round(2)
+        if not normal.any() or np.linalg.norm(P - camera) < 0.5:
+            continue
+        distance = float(rng.uniform(0.5, 3) * rng.choice([-1, 1]))
+        D = float(-(normal @ camera) - distance * np.linalg.norm(normal))
+        along = float(normal @ (P - camera)) / (np.linalg.norm(normal) * np.linalg.norm(P - camera))
+        if abs(along) < 0.1:  # keep away from the knife edge of P in the camera's plane
+            continue
+        cases.append(_random_case(("P", "camera", "screen"), (P, camera, (*normal, round(D, 6)))))
+    return cases
+
+
 @_exercise
 def perspective_point_function(function: Any) -> Feedback:
     """Exercise: ``project_from_camera(P, camera, screen)`` returning P₁ or None, on hidden cases."""
     return _check_function(
-        function, _PERSPECTIVE_CASES, _perspective_or_none,
+        function, _perspective_cases(), _perspective_or_none,
         lambda v: _to_vector(v, "P₁"), _same_point, _perspective_traps,
         "the image P₁ on the screen", "project_from_camera",
-        "Return None when the camera cannot see P (or cannot project at all)")
+        "Return None when the camera cannot see P (or cannot project at all)",
+        "the camera cannot see P (or cannot project at all)")
 
 
 # ======================================================================================
@@ -1040,9 +1389,18 @@ def spherical_basis_vector(answer: Any, name: str) -> Feedback:
         _Trap(list(derivative), f"that is ∂/∂{letter} of û_r, not yet a unit vector: divide it by its "
                                 f"length{' sin θ' if name == 'phi' else ''}."),
     ]
+    def diagnose(value: list[sp.Expr]) -> str | None:
+        # SymPy's normalized() writes √(sin²θ) = |sin θ|: equal to sin θ on θ ∈ [0, π], where the
+        # comparison runs, so an answer that still differs has another slip; say where to look.
+        if any(component.has(sp.Abs) for component in value):
+            return (f"your û_{letter} contains an absolute value, e.g. |sin θ| (SymPy writes it when it "
+                    "normalises); on the polar range θ ∈ [0, π], |sin θ| = sin θ. Even so it differs "
+                    f"from û_{letter}: check the signs and the derivative you normalised.")
+        return None
+
     return _judge(answer, read, list(expected), same,
                   f"û_{letter} = ({', '.join(sp.sstr(c) for c in expected)}): a unit vector, ⊥ to û_r, "
-                  "and (û_r, û_θ, û_φ) is right-handed.", traps,
+                  "and (û_r, û_θ, û_φ) is right-handed.", traps, diagnose,
                   otherwise=f"that is not û_{letter}: differentiate (h, k, l) + r·û_r with respect "
                             f"to {letter} and normalise.")
 
@@ -1065,9 +1423,11 @@ def tangent_plane(coefficients: Any, centre: Any, r: Any, theta: Any, phi: Any) 
 
     def read(value: Any) -> np.ndarray:
         row = _to_vector(value, "(A, B, C, D)", size=4)
-        if np.allclose(row[:3], 0):
+        # Any non-zero multiple is the same plane: judge the row relative to its own size.
+        size = float(np.max(np.abs(row)))
+        if size == 0 or float(np.max(np.abs(row[:3]))) <= 1e-12 * size:
             raise _Unusable("A = B = C = 0 is no plane: its normal (A, B, C) is the zero vector")
-        return row
+        return row / size
 
     traps = [
         _Trap(np.append(u_r, float(u_r @ middle)),
@@ -1096,11 +1456,22 @@ _SPHERE_CASES = (
 )
 
 
+def _sphere_cases() -> list[_Case]:
+    cases = list(_SPHERE_CASES)
+    rng = np.random.default_rng(4_05)
+    for index in range(10):
+        centre = rng.uniform(-5, 5, 3).round(2)
+        arguments = (centre if index % 2 else list(centre), round(float(rng.uniform(0.2, 6)), 3),
+                     float(rng.uniform(0, math.pi)), float(rng.uniform(-2 * math.pi, 2 * math.pi)))
+        cases.append(_random_case(("centre", "r", "θ", "φ"), arguments))
+    return cases
+
+
 @_exercise
 def sphere_point_function(function: Any) -> Feedback:
     """Exercise: ``sphere_point(centre, r, theta, phi)`` returning the point, on hidden cases."""
     return _check_function(
-        function, _SPHERE_CASES,
+        function, _sphere_cases(),
         lambda centre, r, theta, phi: numeric.spherical_point(centre, r, theta, phi),
         lambda v: _to_vector(v, "the point"), _same_point, _sphere_traps,
         "(h, k, l) + r·û_r(θ, φ)", "sphere_point")
@@ -1129,7 +1500,12 @@ def quadratic_coefficients(coefficients: Any, E: Any, v: Any, centre: Any, r: An
     f = np.asarray(E, dtype=float) - np.asarray(centre, dtype=float)
     radius = float(r)
     expected = np.array([direction @ direction, 2 * direction @ f, f @ f - radius**2])
+    unit = direction / np.linalg.norm(direction)
     traps = [
+        _Trap(np.array([1.0, 2 * unit @ f, expected[2]]),
+              "you normalised v: that is the quadratic of the ray E + t·v̂ with the unit v̂. This "
+              "exercise asks for the ray E + t·v with v as given (not a unit vector), so a = v·v "
+              "and b = 2·v·(E − (h, k, l)) use that v."),
         _Trap(np.array([expected[0], direction @ f, expected[2]]),
               "b lacks its factor 2: (x₀ + t·v_x − h)² = v_x²·t² + 2·v_x·(x₀ − h)·t + (x₀ − h)², "
               "so b = 2·v̂·(E − (h, k, l))."),
@@ -1165,8 +1541,8 @@ def _visible_traps(E: Any, v: Any, centre: Any, r: Any) -> list[_Trap]:
     if hit.case == "two" and hit.t2 < 0:
         for root in (hit.t1, hit.t2, -hit.t1, -hit.t2):
             traps.append(_Trap(root, "b² − 4ac > 0, but both roots are negative: the sphere is "
-                                     "behind the eye. Only t ≥ 0 is in front of the eye; the eye "
-                                     "sees nothing (None)."))
+                                     "behind the eye. Only t ≥ 0 is in front of the eye: what does "
+                                     "the eye see of this sphere?"))
     if hit.case == "two" and hit.t1 < 0 <= hit.t2:
         traps.append(_Trap(hit.t1, "t1 < 0 is behind the eye: the eye is inside the sphere and "
                                    "sees P2, at t2 ≥ 0."))
@@ -1238,11 +1614,51 @@ _VISIBLE_CASES = (
 )
 
 
+_VISIBLE_ASYMMETRIC = (
+    _Case((np.array([0.5, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 2.0),
+          "the eye inside the sphere off its centre: E = (0.5, 0, 0), v = (1, 0, 0), r = 2"),
+    _Case((np.array([0.5, 0.0, 0.0]), np.array([-2.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 2.0),
+          "the eye inside off its centre, looking back: E = (0.5, 0, 0), v = (−2, 0, 0), r = 2"),
+    _Case((np.array([1.0, -1.0, 2.0]), np.array([0.0, 3.0, 4.0]), np.array([1.0, 0.0, 3.0]), 2.5),
+          "the eye inside, v = (0, 3, 4): E = (1, −1, 2), centre (1, 0, 3), r = 2.5"),
+    _Case((np.array([0.0, 0.0, -5.0]), np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "the unit sphere behind the eye E = (0, 0, −5) looking along −z"),
+    _Case((np.array([2.0, 0.3, 1.0]), np.array([-4.0, 0.0, 0.0]), np.array([-3.0, 0.0, 1.0]), 1.0),
+          "E = (2, 0.3, 1) looking along v = (−4, 0, 0) at a sphere off the axis"),
+    _Case((np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([0.02, 0.0, 1000.0]), 0.05),
+          "a far, small sphere in float64: centre (0.02, 0, 1000), r = 0.05"),
+    _Case((np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -800.0]), 0.5),
+          "a far, small sphere behind the eye: centre (0, 0, −800), r = 0.5"),
+)
+
+
+def _visible_cases() -> list[_Case]:
+    cases = list(_VISIBLE_CASES) + list(_VISIBLE_ASYMMETRIC)
+    rng = np.random.default_rng(5_07)
+    while len(cases) < len(_VISIBLE_CASES) + len(_VISIBLE_ASYMMETRIC) + 12:
+        E = rng.uniform(-5, 5, 3).round(2)
+        v = rng.uniform(-3, 3, 3).round(2)
+        centre = rng.uniform(-5, 5, 3).round(2)
+        r = round(float(rng.uniform(0.3, 4)), 2)
+        if np.linalg.norm(v) < 0.3:
+            continue
+        f = E - centre
+        d = v / np.linalg.norm(v)
+        closest = f - (f @ d) * d
+        delta = r * r - closest @ closest
+        # Away from the knife edges: grazing rays and an eye on the sphere.
+        if abs(delta) < 0.1 * r * r or abs(f @ f - r * r) < 0.1 * r * r:
+            continue
+        cases.append(_random_case(("E", "v", "centre", "r"), (E, v, centre, r)))
+    return cases
+
+
 @_exercise
 def visible_distance_function(function: Any) -> Feedback:
     """Exercise: ``visible_distance(E, v, centre, r)`` returning t or None, on hidden cases."""
     return _check_function(
-        function, _VISIBLE_CASES, _visible_or_none,
+        function, _visible_cases(), _visible_or_none,
         lambda value: _to_float(value, "t"), _same_number, _visible_traps,
         "the distance to the nearest visible point", "visible_distance",
-        "Return None when the eye sees nothing of the sphere")
+        "Return None when the eye sees nothing of the sphere",
+        "the eye sees nothing of the sphere")

@@ -261,7 +261,7 @@ def test_correct_function_passes():
 
 @pytest.mark.parametrize("check, function, phrases", [
     (checks.project_point_function, project_point_unnormalised, ["not a unit vector"]),
-    (checks.perspective_point_function, perspective_naive, ["behind the camera", "None"]),
+    (checks.perspective_point_function, perspective_naive, ["behind the camera", "can the camera see it"]),
     (checks.visible_distance_function, visible_slide_formula_float32, ["float32"]),
     (checks.visible_distance_function, visible_strict_discriminant, ["tangent ray"]),
     (checks.sphere_point_function, sphere_swapped, ["swapped θ and φ"]),
