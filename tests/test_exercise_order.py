@@ -1,0 +1,86 @@
+"""A check's verdict depends only on its own exercise, whatever order the cells ran in.
+
+Each exercise set (solution and student version) is run top-down in one kernel, as
+after Run All; then, in the same kernel, its code cells are re-run in reverse order and
+in a few seeded random orders (a student going back to any exercise). After every run
+of a check cell its output must be ✓ in the solution version and "not answered yet" in
+the student version, and no cell may show an error (the solutions' hidden tests, which
+judge every exercise after the whole notebook has run, included).
+
+One kernel per notebook version; the two versions of a set run side by side.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+from concurrent.futures import ThreadPoolExecutor
+
+import nbformat
+import pytest
+from jupyter_client.manager import start_new_kernel
+
+from course import exercises
+
+TOPICS = ["01_point_onto_plane", "02_segment_onto_plane", "03_perspective", "04_sphere",
+          "05_ray_sphere"]
+SEEDS = (1, 2, 3)
+CHECK_CALL = re.compile(r"^checks\.\w+\(", re.MULTILINE)
+
+
+def _run(client, source: str) -> list[tuple[str, str]]:
+    """Execute one cell; its outputs as (kind, text) pairs."""
+    outputs: list[tuple[str, str]] = []
+
+    def keep(message):
+        kind, content = message["msg_type"], message["content"]
+        if kind == "execute_result":
+            outputs.append(("result", content["data"].get("text/plain", "")))
+        elif kind == "error":
+            outputs.append(("error", f"{content['ename']}: {content['evalue']}"))
+
+    client.execute_interactive(source, output_hook=keep, timeout=120, store_history=False)
+    return outputs
+
+
+def _orders(count: int) -> list[tuple[str, list[int]]]:
+    forward = list(range(count))
+    orders = [("top-down", forward), ("reverse", forward[::-1])]
+    for seed in SEEDS:
+        shuffled = forward.copy()
+        random.Random(seed).shuffle(shuffled)
+        orders.append((f"random order (seed {seed})", shuffled))
+    return orders
+
+
+def _problems_in_any_order(path, expected_start: str) -> list[str]:
+    """Every order-dependent verdict (or error) of the notebook at path, described."""
+    notebook = nbformat.read(path, as_version=4)
+    cells = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
+    manager, client = start_new_kernel(kernel_name="python3", cwd=str(path.parent))
+    problems = []
+    try:
+        for order_name, order in _orders(len(cells)):
+            for index in order:
+                outputs = _run(client, cells[index])
+                errors = [text for kind, text in outputs if kind == "error"]
+                if errors:
+                    problems.append(f"{path.name} [{order_name}] cell {index}: {errors[0]}")
+                if CHECK_CALL.search(cells[index]):
+                    shown = [text for kind, text in outputs if kind == "result"]
+                    if not shown or not shown[-1].startswith(expected_start):
+                        problems.append(f"{path.name} [{order_name}] cell {index}: {shown}")
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
+    return problems
+
+
+@pytest.mark.parametrize("topic", TOPICS)
+def test_every_verdict_is_the_same_in_any_cell_order(topic):
+    versions = [(exercises.SOLUTIONS_DIR / f"{topic}.ipynb", "✓"),
+                (exercises.STUDENT_DIR / f"{topic}.ipynb", "… not answered yet")]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda version: _problems_in_any_order(*version), versions))
+    problems = [problem for result in results for problem in result]
+    assert problems == [], "\n".join(problems)
