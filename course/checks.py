@@ -95,7 +95,7 @@ import threading
 import time
 import traceback
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -383,6 +383,13 @@ def _to_expression(value: Any, what: str, allowed: Sequence[sp.Symbol]) -> sp.Ex
     if value.has(*_NON_FINITE):
         raise _Unusable(f"{what} contains {', '.join(sp.sstr(s) for s in _NON_FINITE if value.has(s))}: "
                         "it is not a finite number")
+    for number in value.atoms(sp.Number):
+        try:
+            too_large = not math.isfinite(float(number))
+        except (OverflowError, TypeError, ValueError):
+            too_large = True
+        if too_large:
+            raise _not_finite(f"a number in {what}", sp.sstr(sp.N(number, 6)))
     unknown = [s for s in value.free_symbols if str(s) not in by_name]
     if unknown:
         names = ", ".join(sorted(str(s) for s in unknown))
@@ -452,14 +459,21 @@ def _same_expression(answer: sp.Expr, expected: sp.Expr, symbols: Sequence[sp.Sy
     inconclusive = False
     for point in _sample_points(symbols):
         try:
-            value = complex(difference.subs(point).evalf(30))
-            scale = max(1.0, abs(complex(expected.subs(point).evalf(30))))
+            wanted = complex(expected.subs(point).evalf(30))
         except (TypeError, ValueError, ZeroDivisionError, OverflowError):
             inconclusive = True
             continue
-        if not (math.isfinite(value.real) and math.isfinite(value.imag) and math.isfinite(scale)):
+        if not (math.isfinite(wanted.real) and math.isfinite(wanted.imag)):
+            inconclusive = True  # a pole of the expected expression: no verdict from this point
+            continue
+        scale = max(1.0, abs(wanted))
+        try:
+            value = complex(difference.subs(point).evalf(30))
+        except (TypeError, ValueError, ZeroDivisionError, OverflowError):
             inconclusive = True
             continue
+        if not (math.isfinite(value.real) and math.isfinite(value.imag)):
+            return False  # the answer is not finite where the expected expression is
         if abs(value) > 1e-12 * scale:
             return False
     if inconclusive:
@@ -486,7 +500,7 @@ class _Trap:
 
 
 def _judge(answer: Any, read: Callable[[Any], Any], expected: Any, same: Callable[[Any, Any], bool],
-           success: str, traps: Sequence[_Trap] = (), diagnose: Callable[[Any], str | None] | None = None,
+           success: str, traps: Iterable[_Trap] = (), diagnose: Callable[[Any], str | None] | None = None,
            otherwise: str = "that is not the expected answer.") -> Feedback:
     """Read the answer, compare it with the expected one, then with each trap.
 
@@ -580,34 +594,61 @@ class _TimedOut(Exception):
     """The student's function did not return within the time limit."""
 
 
-def _stop(worker: threading.Thread) -> None:
-    """Ask a runaway thread to stop: an exception raised at its next Python instruction.
+def _set_async_exception(thread_id: int, exception: type[BaseException] | None) -> None:
+    """Raise ``exception`` in another thread at its next Python instruction (None: cancel).
 
     CPython's PyThreadState_SetAsyncExc exists on every OS. Where it is missing (other
-    Pythons), the daemon thread is left to finish on its own.
+    Pythons), a runaway daemon thread is left to finish on its own.
     """
     try:
-        ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(worker.ident),
-                                                   ctypes.py_object(_StopStudentFunction))
-    except (AttributeError, TypeError, ValueError):
+        ctypes.pythonapi.PyThreadState_SetAsyncExc(
+            ctypes.c_ulong(thread_id), ctypes.py_object(exception) if exception is not None else None)
+    except (AttributeError, TypeError, ValueError, OSError):
         pass
 
 
 def _run_student_function(function: Callable[..., Any], arguments: tuple, limit: float) -> tuple[str, Any]:
     """Call function(*arguments) in a thread; ("returned", value) or ("raised", exception).
 
-    Raises _TimedOut past ``limit`` seconds. The wait is cut into short slices so that
-    KeyboardInterrupt (Ctrl-C, "interrupt the kernel") reaches this thread on every OS;
-    it stops the student's function and passes through.
+    Raises _TimedOut past ``limit`` seconds, after asking the thread to stop. The wait is
+    cut into short slices so that KeyboardInterrupt (Ctrl-C, "interrupt the kernel")
+    reaches the waiting thread on every OS; it stops the student's function and passes
+    through. A lock and a "finished" flag make sure the stop request only ever lands
+    inside the student's function (a late one is cancelled, an early one keeps the function
+    from starting), never in threading's own code.
     """
     outcome: dict[str, Any] = {}
+    lock = threading.Lock()
+    state = {"inside": False, "cancelled": False}
 
     def call() -> None:
         try:
-            with np.errstate(all="ignore"):
+            with lock:
+                if state["cancelled"]:  # stopped before it began (a very busy machine)
+                    outcome["stopped"] = True
+                    return
+                state["inside"] = True
+            # NumPy's error state belongs to this thread's context (NumPy ≥ 2): set, not restored,
+            # so that no Python code of ours runs between the function's return and the flag.
+            np.seterr(all="ignore")
+            try:
                 outcome["returned"] = function(*arguments)
-        except BaseException as problem:  # SystemExit from exit() too: reported, never raised
-            outcome["raised"] = problem
+            except _StopStudentFunction:
+                outcome["stopped"] = True
+            except BaseException as problem:  # SystemExit from exit() too: reported, never raised
+                outcome["raised"] = problem
+            finally:
+                with lock:
+                    state["inside"] = False
+                    _set_async_exception(threading.get_ident(), None)
+        except _StopStudentFunction:  # arrived after the function ended, before the cancel
+            outcome["stopped"] = True
+
+    def stop(worker: threading.Thread) -> None:
+        with lock:
+            state["cancelled"] = True
+            if state["inside"]:
+                _set_async_exception(worker.ident, _StopStudentFunction)
 
     worker = threading.Thread(target=call, name="student function (course.checks)", daemon=True)
     deadline = time.monotonic() + limit
@@ -619,10 +660,10 @@ def _run_student_function(function: Callable[..., Any], arguments: tuple, limit:
                 break
             worker.join(min(remaining, 0.05))
     except BaseException:
-        _stop(worker)
+        stop(worker)
         raise
-    if worker.is_alive():
-        _stop(worker)
+    if worker.is_alive() or "stopped" in outcome:
+        stop(worker)
         raise _TimedOut
     if "raised" in outcome:
         return "raised", outcome["raised"]
@@ -672,6 +713,8 @@ def _check_function(function: Any, cases: Sequence[_Case], expected_of: Callable
             return _wrong(f"your function took longer than {limit:g} s on {case.description}: "
                           "is there an endless loop?")
         results.append((case, kind, returned))
+        if kind == "raised":  # the first exception is what the student hears about
+            break
     if all(kind == "returned" and returned is None for _, kind, returned in results):
         if not all(expected is None for expected in expected_values):
             return NOT_WRITTEN
@@ -1355,12 +1398,10 @@ def outward_normal(normal: Any, X: Any, centre: Any, r: Any) -> Feedback:
 @_exercise
 def spherical_basis_vector(answer: Any, name: str) -> Feedback:
     """Exercise: û_θ or û_φ (``name`` "theta" or "phi") as three SymPy expressions in θ and φ."""
-    basis = sym.spherical_basis()
-    swapped = sym.spherical_basis(sym.phi, sym.theta)
-    if name not in ("theta", "phi"):
+    if not isinstance(name, str) or name not in ("theta", "phi"):
         return _wrong(f"name must be 'theta' or 'phi', not {name!r}.")
+    basis = sym.spherical_basis()
     expected = basis.u_theta if name == "theta" else basis.u_phi
-    swapped_vector = swapped.u_theta if name == "theta" else swapped.u_phi
     letter = "θ" if name == "theta" else "φ"
     angles = (sym.theta, sym.phi)
     derivative = sym.sphere_parametric().diff(sym.theta if name == "theta" else sym.phi)
@@ -1381,14 +1422,17 @@ def spherical_basis_vector(answer: Any, name: str) -> Feedback:
     def same(x: list[sp.Expr], y: Sequence[sp.Expr]) -> bool:
         return _same_vector_expression(x, list(y), angles)
 
-    traps = [
-        _Trap(list(-expected), f"with your û_{letter} the basis (û_r, û_θ, û_φ) is left-handed: "
-                               "û_r × û_θ must equal +û_φ. Flip its sign."),
-        _Trap(list(swapped_vector), "you swapped θ and φ: θ is the polar angle from +z, φ the "
-                                    "azimuth; with them swapped (û_r, û_θ, û_φ) is left-handed."),
-        _Trap(list(derivative), f"that is ∂/∂{letter} of û_r, not yet a unit vector: divide it by its "
-                                f"length{' sin θ' if name == 'phi' else ''}."),
-    ]
+    def traps() -> Iterator[_Trap]:
+        # A generator: the swapped basis (a slow derivation) is derived only for a wrong answer.
+        yield _Trap(list(-expected), f"with your û_{letter} the basis (û_r, û_θ, û_φ) is left-handed: "
+                                     "û_r × û_θ must equal +û_φ. Flip its sign.")
+        swapped = sym.spherical_basis(sym.phi, sym.theta)
+        yield _Trap(list(swapped.u_theta if name == "theta" else swapped.u_phi),
+                    "you swapped θ and φ: θ is the polar angle from +z, φ the azimuth; with them "
+                    "swapped (û_r, û_θ, û_φ) is left-handed.")
+        yield _Trap(list(derivative), f"that is ∂/∂{letter} of û_r, not yet a unit vector: divide it by "
+                                      f"its length{' sin θ' if name == 'phi' else ''}.")
+
     def diagnose(value: list[sp.Expr]) -> str | None:
         # SymPy's normalized() writes √(sin²θ) = |sin θ|: equal to sin θ on θ ∈ [0, π], where the
         # comparison runs, so an answer that still differs has another slip; say where to look.
@@ -1400,7 +1444,7 @@ def spherical_basis_vector(answer: Any, name: str) -> Feedback:
 
     return _judge(answer, read, list(expected), same,
                   f"û_{letter} = ({', '.join(sp.sstr(c) for c in expected)}): a unit vector, ⊥ to û_r, "
-                  "and (û_r, û_θ, û_φ) is right-handed.", traps, diagnose,
+                  "and (û_r, û_θ, û_φ) is right-handed.", traps(), diagnose,
                   otherwise=f"that is not û_{letter}: differentiate (h, k, l) + r·û_r with respect "
                             f"to {letter} and normalise.")
 

@@ -7,18 +7,16 @@ of a check cell its output must be ✓ in the solution version and "not answered
 the student version, and no cell may show an error (the solutions' hidden tests, which
 judge every exercise after the whole notebook has run, included).
 
-One kernel per notebook version; the two versions of a set run side by side.
+One kernel per notebook version; the two kernels of a set start together.
 """
 
 from __future__ import annotations
 
 import random
 import re
-from concurrent.futures import ThreadPoolExecutor
-
 import nbformat
 import pytest
-from jupyter_client.manager import start_new_kernel
+from jupyter_client.manager import KernelManager
 
 from course import exercises
 
@@ -53,13 +51,21 @@ def _orders(count: int) -> list[tuple[str, list[int]]]:
     return orders
 
 
-def _problems_in_any_order(path, expected_start: str) -> list[str]:
+def _start_kernel(path) -> tuple[KernelManager, object]:
+    manager = KernelManager(kernel_name="python3")
+    manager.start_kernel(cwd=str(path.parent))
+    client = manager.client()
+    client.start_channels()
+    return manager, client
+
+
+def _problems_in_any_order(path, expected_start: str, manager, client) -> list[str]:
     """Every order-dependent verdict (or error) of the notebook at path, described."""
     notebook = nbformat.read(path, as_version=4)
     cells = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
-    manager, client = start_new_kernel(kernel_name="python3", cwd=str(path.parent))
     problems = []
     try:
+        client.wait_for_ready(timeout=120)
         for order_name, order in _orders(len(cells)):
             for index in order:
                 outputs = _run(client, cells[index])
@@ -80,7 +86,7 @@ def _problems_in_any_order(path, expected_start: str) -> list[str]:
 def test_every_verdict_is_the_same_in_any_cell_order(topic):
     versions = [(exercises.SOLUTIONS_DIR / f"{topic}.ipynb", "✓"),
                 (exercises.STUDENT_DIR / f"{topic}.ipynb", "… not answered yet")]
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(lambda version: _problems_in_any_order(*version), versions))
-    problems = [problem for result in results for problem in result]
+    kernels = [_start_kernel(path) for path, _ in versions]  # both start while neither waits
+    problems = [problem for (path, start), (manager, client) in zip(versions, kernels)
+                for problem in _problems_in_any_order(path, start, manager, client)]
     assert problems == [], "\n".join(problems)
