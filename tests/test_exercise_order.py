@@ -13,6 +13,7 @@ One kernel per notebook version; the two kernels of a set start together.
 from __future__ import annotations
 
 import random
+import time
 import re
 import nbformat
 import pytest
@@ -90,3 +91,29 @@ def test_every_verdict_is_the_same_in_any_cell_order(topic):
     problems = [problem for (path, start), (manager, client) in zip(versions, kernels)
                 for problem in _problems_in_any_order(path, start, manager, client)]
     assert problems == [], "\n".join(problems)
+
+
+def test_interrupting_the_kernel_stops_a_check():
+    """Ctrl-C (interrupt the kernel) stops a check that waits for an endless loop."""
+    manager, client = _start_kernel(exercises.STUDENT_DIR / "05_ray_sphere.ipynb")
+    try:
+        client.wait_for_ready(timeout=120)
+        _run(client, "from course import checks\nchecks.TIME_LIMIT = 120\n"
+                     "def loops(*arguments):\n    while True:\n        pass")
+        message_id = client.execute("checks.visible_distance_function(loops)")
+        time.sleep(1.0)
+        manager.interrupt_kernel()
+        errors = []
+        while True:
+            message = client.get_iopub_msg(timeout=60)
+            if message["parent_header"].get("msg_id") != message_id:
+                continue
+            if message["msg_type"] == "error":
+                errors.append(message["content"]["ename"])
+            if message["msg_type"] == "status" and message["content"]["execution_state"] == "idle":
+                break
+        assert errors == ["KeyboardInterrupt"]
+        assert _run(client, "1 + 1") == [("result", "2")]  # the kernel goes on working
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
