@@ -81,6 +81,8 @@ False
 
 from __future__ import annotations
 
+import builtins
+import contextlib
 import copy
 import ctypes
 import decimal
@@ -670,6 +672,36 @@ def _run_student_function(function: Callable[..., Any], arguments: tuple, limit:
     return "returned", outcome.get("returned")
 
 
+def _raise_system_exit(*arguments: Any, **named: Any) -> None:
+    raise SystemExit(*arguments[:1])
+
+
+@contextlib.contextmanager
+def _exit_raises_system_exit(function: Any) -> Iterator[None]:
+    """Within, exit() and quit() raise SystemExit, as in plain Python.
+
+    In a Jupyter kernel IPython puts its own exit/quit into the notebook's namespace (and
+    builtins); they do not raise but ask the kernel to shut down. A student's function
+    that calls exit() must get ✗ naming the case, not end the kernel.
+    """
+    namespaces = [vars(builtins)]
+    own = getattr(function, "__globals__", None)
+    if isinstance(own, dict):
+        namespaces.append(own)
+    replaced = []
+    for namespace in namespaces:
+        for name in ("exit", "quit"):
+            current = namespace.get(name)
+            if current is not None and "ExitAutocall" in type(current).__name__:
+                replaced.append((namespace, name, current))
+                namespace[name] = _raise_system_exit
+    try:
+        yield
+    finally:
+        for namespace, name, original in replaced:
+            namespace[name] = original
+
+
 def _raised_text(problem: BaseException) -> str:
     if isinstance(problem, SystemExit):
         return ("called exit() (SystemExit): a function ends with return and its answer; "
@@ -706,15 +738,16 @@ def _check_function(function: Any, cases: Sequence[_Case], expected_of: Callable
     limit = float(TIME_LIMIT)
     expected_values = [expected_of(*copy.deepcopy(case.arguments)) for case in cases]
     results = []
-    for case in cases:
-        try:
-            kind, returned = _run_student_function(function, copy.deepcopy(case.arguments), limit)
-        except _TimedOut:
-            return _wrong(f"your function took longer than {limit:g} s on {case.description}: "
-                          "is there an endless loop?")
-        results.append((case, kind, returned))
-        if kind == "raised":  # the first exception is what the student hears about
-            break
+    with _exit_raises_system_exit(function):
+        for case in cases:
+            try:
+                kind, returned = _run_student_function(function, copy.deepcopy(case.arguments), limit)
+            except _TimedOut:
+                return _wrong(f"your function took longer than {limit:g} s on {case.description}: "
+                              "is there an endless loop?")
+            results.append((case, kind, returned))
+            if kind == "raised":  # the first exception is what the student hears about
+                break
     if all(kind == "returned" and returned is None for _, kind, returned in results):
         if not all(expected is None for expected in expected_values):
             return NOT_WRITTEN

@@ -117,3 +117,20 @@ def test_interrupting_the_kernel_stops_a_check():
     finally:
         client.stop_channels()
         manager.shutdown_kernel(now=True)
+
+
+def test_exit_in_a_students_function_keeps_the_kernel():
+    """In a kernel exit() asks the kernel to shut down; inside a check it is a ✗ instead."""
+    manager, client = _start_kernel(exercises.STUDENT_DIR / "04_sphere.ipynb")
+    try:
+        client.wait_for_ready(timeout=120)
+        outputs = _run(client, "from course import checks\n"
+                               "def sphere_point(centre, r, theta, phi):\n    exit()\n"
+                               "checks.sphere_point_function(sphere_point)")
+        assert outputs and outputs[0][0] == "result", outputs
+        assert "your function called exit()" in outputs[0][1]
+        assert _run(client, "1 + 1") == [("result", "2")]  # the kernel is still there
+        assert manager.is_alive()
+    finally:
+        client.stop_channels()
+        manager.shutdown_kernel(now=True)
