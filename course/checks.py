@@ -233,10 +233,16 @@ def _check_given(name: str, value: Any) -> None:
 
 
 def _raised_by_numeric(problem: BaseException) -> bool:
-    """True when course.numeric refused the data (its ValueError, raised in numeric.py)."""
+    """True when the course's formulas refused the data: a ValueError or TypeError raised
+    inside the course package (numeric and the modules it validates with), not in this module."""
+    if not isinstance(problem, (ValueError, TypeError)):
+        return False
     frames = traceback.extract_tb(problem.__traceback__)
-    return (isinstance(problem, (ValueError, TypeError)) and bool(frames)
-            and Path(frames[-1].filename).name == Path(numeric.__file__).name)
+    if not frames:
+        return False
+    package = Path(numeric.__file__).resolve().parent
+    innermost = Path(frames[-1].filename).resolve()
+    return innermost.parent == package and innermost.name != Path(__file__).name
 
 
 def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
