@@ -22,6 +22,7 @@ from typing import NamedTuple, Union
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from course import validate
 from course.tolerances import TOL
 
 __all__ = [
@@ -54,11 +55,20 @@ Vector = NDArray[np.float64]
 # --------------------------------------------------------------------------------------
 
 
-class Plane(NamedTuple):
+class _PlaneCoefficients(NamedTuple):
+    A: float
+    B: float
+    C: float
+    D: float
+
+
+class Plane(_PlaneCoefficients):
     """The plane A·x + B·y + C·z + D = 0.
 
     A plain sequence ``(A, B, C, D)`` works wherever a ``Plane`` is asked for;
-    :func:`as_plane` turns either into a checked ``Plane``.
+    :func:`as_plane` turns either into a checked ``Plane``. A ``Plane`` built directly
+    is checked too: its coefficients must be four finite real numbers with
+    (A, B, C) ≠ (0, 0, 0).
 
     Examples
     --------
@@ -67,12 +77,23 @@ class Plane(NamedTuple):
     >>> screen = Plane(0, 0, 1, -2)
     >>> float(screen.signed_distance([0, 0, 0]))
     -2.0
+
+    Any multiple of the coefficients is the same plane, at every scale:
+
+    >>> float(Plane(1e200, 0, 0, 0).signed_distance([1, 2, 3]))
+    1.0
     """
 
-    A: float
-    B: float
-    C: float
-    D: float
+    __slots__ = ()
+
+    def __new__(cls, A: float, B: float, C: float, D: float) -> "Plane":
+        validate.plane_coefficients((A, B, C, D), "Plane(A, B, C, D)")
+        return super().__new__(cls, A, B, C, D)
+
+    def _scaled(self) -> tuple[NDArray[np.float64], float]:
+        """(A, B, C) and D divided by a common factor when their squares would leave float64."""
+        A, B, C, D = validate.plane_coefficients(self, "plane")
+        return np.array([A, B, C]), D
 
     @property
     def normal(self) -> NDArray[np.float64]:
@@ -82,13 +103,14 @@ class Plane(NamedTuple):
     @property
     def unit_normal(self) -> NDArray[np.float64]:
         """n̂ = (A, B, C) / √(A² + B² + C²)."""
-        normal = self.normal
+        normal, _ = self._scaled()
         return normal / np.linalg.norm(normal)
 
     def signed_distance(self, X: ArrayLike) -> NDArray[np.float64] | float:
         """(A·x + B·y + C·z + D) / √(A² + B² + C²): positive on the side n points to."""
-        points, single = _as_points(X, "X")
-        distance = (points @ self.normal + self.D) / np.linalg.norm(self.normal)
+        points, single = validate.points(X, "X")
+        normal, D = self._scaled()
+        distance = _plane_value(points, normal, D) / np.linalg.norm(normal)
         return float(distance[0]) if single else distance
 
 
@@ -98,163 +120,50 @@ PlaneLike = Union[Plane, Sequence[float], NDArray[np.float64]]
 def as_plane(plane: PlaneLike, name: str = "plane") -> Plane:
     """Check the four coefficients (A, B, C, D) of a plane and return them as a ``Plane``.
 
+    (k·A, k·B, k·C, k·D) is the same plane for every k ≠ 0: far-out coefficients come
+    back divided by the largest of |A|, |B|, |C| (see
+    :func:`course.validate.plane_coefficients`), others unchanged.
+
     Raises
     ------
     ValueError
         When there are not exactly four finite coefficients, or A = B = C = 0
         (then A·x + B·y + C·z + D = 0 is no plane).
     """
-    try:
-        coefficients = np.asarray(plane, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(
-            f"{name} must be the four numbers (A, B, C, D) of A·x + B·y + C·z + D = 0, "
-            f"not {plane!r}"
-        ) from None
-    if coefficients.shape != (4,):
-        count = coefficients.size if coefficients.ndim == 1 else None
-        described = f"{count} coefficients" if count is not None else f"shape {coefficients.shape}"
-        raise ValueError(
-            f"{name} has {described}; a plane A·x + B·y + C·z + D = 0 needs exactly "
-            "four: (A, B, C, D)"
-        )
-    if not np.all(np.isfinite(coefficients)):
-        raise ValueError(f"{name} contains NaN or inf; A, B, C and D must be finite numbers")
-    # (k·A, k·B, k·C, k·D) is the same plane for every k ≠ 0: bring far-out coefficients
-    # back to size 1, so that n·n and n·P neither overflow nor underflow.
-    largest = float(np.max(np.abs(coefficients)))
-    if largest > 0 and not (_SAFE_LOW <= largest <= _SAFE_HIGH):
-        coefficients = coefficients / largest
-        largest = 1.0
-    normal_length = np.linalg.norm(coefficients[:3])
-    # Relative to the largest coefficient, not to 1: x = 0 is a plane whatever its scale.
-    if not normal_length > TOL.degenerate * largest:
-        raise ValueError(
-            f"{name}: the plane A·x + B·y + C·z + D = 0 needs (A, B, C) ≠ (0, 0, 0); "
-            "with A = B = C = 0 it has no normal and is not a plane"
-        )
-    return Plane(*(float(c) for c in coefficients))
+    return Plane(*validate.plane_coefficients(plane, name))
+
+
+def _plane_value(points: NDArray[np.float64], normal: NDArray[np.float64], D: float) -> NDArray[np.float64]:
+    """n·P + D for every row, also where n·P alone would overflow (rows near 10³⁰⁸)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        value = points @ normal + D
+    overflowed = ~np.isfinite(value)
+    if np.any(overflowed):
+        # k·(n·P + D) = n·(k·P) + k·D: evaluate the bad rows at a scale where it fits.
+        rows = points[overflowed]
+        scale = np.maximum(np.max(np.abs(rows), axis=1), abs(D))
+        scaled = (rows / scale[:, None]) @ normal + D / scale
+        with np.errstate(over="ignore"):
+            value[overflowed] = scaled * scale
+        if not np.all(np.isfinite(value)):
+            raise ValueError(
+                "A·x + B·y + C·z + D for P is beyond float64 (> 10³⁰⁸): the point is too far "
+                "out to measure its distance to the plane"
+            )
+    return value
 
 
 # --------------------------------------------------------------------------------------
-# Input checks shared by every public function
+# Input checks: course.validate is their one home; these names keep the formulas short
 # --------------------------------------------------------------------------------------
 
+_SAFE_LOW = validate.SAFE_LOW
+_SAFE_HIGH = validate.SAFE_HIGH
+_row_lengths = validate.row_lengths
+_unit_rows = validate.unit_rows
+_row_dot = validate.row_dot
 
-def _as_points(X: ArrayLike, name: str, what: str = "a point") -> tuple[NDArray[np.float64], bool]:
-    """Return X as an (N, 3) float array and whether it was one point of shape (3,)."""
-    try:
-        array = np.asarray(X, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {what} (x, y, z) or an (N, 3) array, not {X!r}") from None
-    if array.ndim == 1 and array.shape == (3,):
-        single = True
-        array = array.reshape(1, 3)
-    elif array.ndim == 2 and array.shape[1] == 3:
-        single = False
-    else:
-        raise ValueError(
-            f"{name} has shape {array.shape}; {what} needs 3 coordinates (x, y, z): "
-            "give shape (3,) for one or (N, 3) for many"
-        )
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} contains NaN or inf; every coordinate must be a finite number")
-    return array, single
-
-
-#: |x| between these: x² neither overflows nor underflows in float64 (2⁻⁵⁰⁰ and 2⁵⁰⁰).
-_SAFE_LOW = 2.0 ** -500
-_SAFE_HIGH = 2.0 ** 500
-
-
-def _row_lengths(array: NDArray[np.float64]) -> NDArray[np.float64]:
-    """|row| for every row, without overflow or underflow in the squares."""
-    largest = np.max(np.abs(array), axis=1)
-    safe = np.where(largest > 0, largest, 1.0)
-    scaled = array / safe[:, None]
-    return safe * np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
-
-
-def _safe_rows(array: NDArray[np.float64]) -> NDArray[np.float64]:
-    """array, with rows whose |row|² would overflow or underflow divided by their largest entry."""
-    largest = np.max(np.abs(array), axis=1)
-    unsafe = (largest > 0) & ~((largest >= _SAFE_LOW) & (largest <= _SAFE_HIGH))
-    if not np.any(unsafe):
-        return array
-    array = array.copy()
-    array[unsafe] /= largest[unsafe, None]
-    return array
-
-
-def _as_directions(u: ArrayLike, name: str) -> tuple[NDArray[np.float64], bool]:
-    """Return unit directions û = u/|u| as an (N, 3) array; reject a zero direction."""
-    array, single = _as_points(u, name, what="a direction")
-    return _unit_rows(array, name, single), single
-
-
-def _unit_rows(array: NDArray[np.float64], name: str, single: bool,
-               first_row: int = 0) -> NDArray[np.float64]:
-    """u/|u| for every row of a checked (N, 3) array; ``first_row`` numbers rows in messages."""
-    lengths = np.sqrt(_row_dot(array, array))
-    # The direction of u is that of k·u: rescale the rare rows whose |u|² left the float
-    # range (checked on the lengths, which is cheaper than scanning every row first).
-    if not np.all((lengths >= _SAFE_LOW) & (lengths <= _SAFE_HIGH)):
-        array = _safe_rows(array)
-        lengths = np.sqrt(_row_dot(array, array))
-    # Only an exactly zero (or underflowing) direction is refused: a direction has no
-    # scene to be small against, and (1e-20, 0, 0) normalises fine.
-    degenerate = ~(lengths >= np.finfo(np.float64).tiny)
-    if np.any(degenerate):
-        row = first_row + int(np.flatnonzero(degenerate)[0])
-        where = "" if single else f" (row {row})"
-        raise ValueError(
-            f"{name} is the zero vector{where}; a direction needs a non-zero length so that "
-            f"{name}/|{name}| is a unit vector"
-        )
-    # Dividing by exactly 1 changes nothing, so skip it when every length is exactly 1;
-    # each row gets the same digits as it would in a call of its own either way.
-    if np.all(lengths == 1.0):
-        return array
-    unit = np.empty_like(array)
-    for axis in range(3):
-        np.divide(array[:, axis], lengths, out=unit[:, axis])
-    return unit
-
-
-def _as_scalars(value: ArrayLike, name: str, *, positive: bool = False,
-                non_negative: bool = False) -> tuple[NDArray[np.float64], bool]:
-    """Return a scalar or an (N,) array as an (N,) float array and whether it was a scalar."""
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number or an (N,) array of numbers, not {value!r}") from None
-    if array.ndim == 0:
-        single = True
-        array = array.reshape(1)
-    elif array.ndim == 1:
-        single = False
-    else:
-        raise ValueError(f"{name} has shape {array.shape}; give a number or an (N,) array")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} contains NaN or inf; it must be a finite number")
-    if positive and np.any(array <= 0):
-        raise ValueError(f"{name} must be positive, got {array[array <= 0][0]:g}")
-    if non_negative and np.any(array < 0):
-        raise ValueError(
-            f"{name} must be ≥ 0 (it is a length), got {array[array < 0][0]:g}; "
-            "to go the other way, reverse the direction instead"
-        )
-    return array, single
-
-
-def _common_count(**arrays: tuple[NDArray[np.float64], bool]) -> tuple[int, bool]:
-    """The shared N of several (N, ...) inputs, and whether every input was single."""
-    counts = {name: len(array) for name, (array, single) in arrays.items() if not single}
-    if len(set(counts.values())) > 1:
-        listed = ", ".join(f"{name} has {count}" for name, count in counts.items())
-        raise ValueError(f"the inputs disagree on how many there are: {listed}")
-    all_single = not counts
-    return (next(iter(counts.values())) if counts else 1), all_single
+_LENGTH = (" (it is a length)", "to go the other way, reverse the direction instead")
 
 
 def _scene_scale(*arrays: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -266,10 +175,6 @@ def _scene_scale(*arrays: NDArray[np.float64]) -> NDArray[np.float64]:
         else:
             scale = np.maximum(scale, np.abs(array))
     return scale
-
-
-def _first_bad_row(mask: NDArray[np.bool_], single: bool) -> str:
-    return "" if single else f" (row {int(np.flatnonzero(mask)[0])})"
 
 
 def _shape_back(array: NDArray[np.float64], single: bool):
@@ -309,11 +214,6 @@ def ray_plane_parameter(origins: NDArray[np.float64], directions: NDArray[np.flo
     # reads as "no hit"; the checked functions refuse such rays before they get here.
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         return -(origins @ normal + D) / (directions @ normal)
-
-
-def _row_dot(X: NDArray[np.float64], Y: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Row-wise dot products of two (N, 3) arrays (einsum: no (N, 3) temporary)."""
-    return np.einsum("ij,ij->i", X, Y)
 
 
 def _components(X: NDArray[np.float64]):
@@ -413,10 +313,10 @@ def perpendicular_ray(P: ArrayLike, plane: PlaneLike) -> tuple[Vector, NDArray[n
     ([0.0, 0.0, -1.0], 3.0)
     """
     plane = as_plane(plane)
-    points, single = _as_points(P, "P")
+    points, single = validate.points(P, "P")
     unit_normal = plane.unit_normal
-    a_plus = ray_plane_parameter(points, np.broadcast_to(unit_normal, points.shape),
-                                 unit_normal, plane.D / np.linalg.norm(plane.normal))
+    # a = −(n̂·P + D/|n|)/(n̂·n̂) for the ray along +n̂, robust for P near 10³⁰⁸.
+    a_plus = -_plane_value(points, unit_normal, plane.D / np.linalg.norm(plane.normal)) / (unit_normal @ unit_normal)
     sign = np.where(a_plus < 0, -1.0, 1.0)
     # + 0.0 turns the −0.0 components of a flipped normal into 0.0 for display.
     v = sign[:, None] * unit_normal + 0.0
@@ -449,15 +349,29 @@ def project_point_onto_plane(P: ArrayLike, plane: PlaneLike) -> Point:
     True
     """
     plane = as_plane(plane)
-    points, single = _as_points(P, "P")
+    points, single = validate.points(P, "P")
     P1 = _project_onto_plane(points, plane)
     return _shape_back(P1, single)
 
 
 def _project_onto_plane(points: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
     normal = plane.normal
-    a_over_norm = (points @ normal + plane.D) / (normal @ normal)
-    return points - a_over_norm[:, None] * normal
+    with np.errstate(over="ignore", invalid="ignore"):
+        a_over_norm = (points @ normal + plane.D) / (normal @ normal)
+        P1 = points - a_over_norm[:, None] * normal
+    overflowed = ~np.all(np.isfinite(P1), axis=1)
+    if np.any(overflowed):
+        # Points near 10³⁰⁸: n·P overflows although P₁ exists. P₁ is linear in (P, D),
+        # so project k·P onto k·D and scale back, with k = 1/max|coordinate|.
+        rows = points[overflowed]
+        scale = np.maximum(np.max(np.abs(rows), axis=1), abs(plane.D) / float(np.max(np.abs(normal))))
+        small = rows / scale[:, None]
+        a_small = (small @ normal + plane.D / scale) / (normal @ normal)
+        with np.errstate(over="ignore", invalid="ignore"):
+            P1[overflowed] = (small - a_small[:, None] * normal) * scale[:, None]
+        if not np.all(np.isfinite(P1)):
+            raise ValueError("P₁ lies beyond float64 (a coordinate > 10³⁰⁸); it cannot be represented")
+    return P1
 
 
 def project_segment_onto_plane(P: ArrayLike, u: ArrayLike, l: ArrayLike, plane: PlaneLike):
@@ -485,13 +399,13 @@ def project_segment_onto_plane(P: ArrayLike, u: ArrayLike, l: ArrayLike, plane: 
         The length of the projected segment P₁Q₁, 0 ≤ t ≤ l.
     """
     plane = as_plane(plane)
-    points = _as_points(P, "P")
-    directions = _as_directions(u, "u")
-    lengths = _as_scalars(l, "l", non_negative=True)
-    count, single = _common_count(P=points, u=directions, l=lengths)
-    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
-    u_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
-    l_rows = np.broadcast_to(lengths[0], (count,)) if lengths[1] else lengths[0]
+    points = validate.points(P, "P")
+    directions = validate.directions(u, "u")
+    lengths = validate.scalars(l, "l", non_negative=True, meaning=_LENGTH)
+    count, single = validate.common_count(P=points, u=directions, l=lengths)
+    P_rows = points.broadcast(count)
+    u_rows = directions.broadcast(count)
+    l_rows = lengths.broadcast(count)
 
     Q = P_rows + l_rows[:, None] * u_rows
     P1 = _project_onto_plane(P_rows, plane)
@@ -517,7 +431,7 @@ def _check_camera(cameras: NDArray[np.float64], plane: Plane, single: bool) -> N
     if np.any(on_screen):
         raise ValueError(
             "the camera lies on its screen A·x + B·y + C·z + D = 0"
-            f"{_first_bad_row(on_screen, single)}: every ray from it meets the screen at "
+            f"{validate.first_bad_row(on_screen, single)}: every ray from it meets the screen at "
             "the camera itself, so nothing can be projected; move the camera off the screen"
         )
     return h
@@ -531,7 +445,7 @@ def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.flo
     at_camera = distances <= TOL.degenerate * _scene_scale(points, cameras)
     if np.any(at_camera):
         raise ValueError(
-            f"{name} is at the camera{_first_bad_row(at_camera, single)}: the direction "
+            f"{name} is at the camera{validate.first_bad_row(at_camera, single)}: the direction "
             f"v̂ from the camera to {name} is undefined"
         )
     v = offsets / distances[:, None]
@@ -541,14 +455,14 @@ def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.flo
     if np.any(parallel):
         raise ValueError(
             f"the ray from the camera through {name} is parallel to the screen"
-            f"{_first_bad_row(parallel, single)}: {name} lies in the camera's plane (the "
+            f"{validate.first_bad_row(parallel, single)}: {name} lies in the camera's plane (the "
             "plane through the camera parallel to the screen) and its image is at infinity"
         )
     a = h / (v @ plane.normal)
     behind = a <= 0
     if np.any(behind):
         raise ValueError(
-            f"{name} is behind the camera{_first_bad_row(behind, single)}: the ray from the "
+            f"{name} is behind the camera{validate.first_bad_row(behind, single)}: the ray from the "
             f"camera through {name} meets the screen behind the camera (a ≤ 0), so the "
             "camera cannot see it"
         )
@@ -558,11 +472,11 @@ def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.flo
 def _perspective_rows(P: ArrayLike, camera: ArrayLike, plane: PlaneLike):
     """Checked rows for the ray from the camera through P: (camera, v̂, a, single)."""
     plane = as_plane(plane, "screen")
-    points = _as_points(P, "P")
-    cameras = _as_points(camera, "camera")
-    count, single = _common_count(P=points, camera=cameras)
-    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
-    C_rows = np.broadcast_to(cameras[0], (count, 3)) if cameras[1] else cameras[0]
+    points = validate.points(P, "P")
+    cameras = validate.points(camera, "camera")
+    count, single = validate.common_count(P=points, camera=cameras)
+    P_rows = points.broadcast(count)
+    C_rows = cameras.broadcast(count)
     h = _check_camera(C_rows, plane, single)
     v, a = _perspective_parameters(P_rows, C_rows, plane, h, single)
     return C_rows, v, a, single
@@ -659,15 +573,15 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
         plane (part of it is behind the camera, so t(l) is not the length of an image).
     """
     plane = as_plane(plane, "screen")
-    points = _as_points(P, "P")
-    directions = _as_directions(u, "u")
-    lengths = _as_scalars(l, "l", non_negative=True)
-    cameras = _as_points(camera, "camera")
-    count, single = _common_count(P=points, u=directions, l=lengths, camera=cameras)
-    P_rows = np.broadcast_to(points[0], (count, 3)) if points[1] else points[0]
-    u_rows = np.broadcast_to(directions[0], (count, 3)) if directions[1] else directions[0]
-    l_rows = np.broadcast_to(lengths[0], (count,)) if lengths[1] else lengths[0]
-    C_rows = np.broadcast_to(cameras[0], (count, 3)) if cameras[1] else cameras[0]
+    points = validate.points(P, "P")
+    directions = validate.directions(u, "u")
+    lengths = validate.scalars(l, "l", non_negative=True, meaning=_LENGTH)
+    cameras = validate.points(camera, "camera")
+    count, single = validate.common_count(P=points, u=directions, l=lengths, camera=cameras)
+    P_rows = points.broadcast(count)
+    u_rows = directions.broadcast(count)
+    l_rows = lengths.broadcast(count)
+    C_rows = cameras.broadcast(count)
 
     h = _check_camera(C_rows, plane, single)
     v, a = _perspective_parameters(P_rows, C_rows, plane, h, single, "P")
@@ -680,7 +594,7 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
     if np.any(crosses):
         raise ValueError(
             "the segment PQ crosses the camera's plane (the plane through the camera "
-            f"parallel to the screen){_first_bad_row(crosses, single)}: part of it is behind "
+            f"parallel to the screen){validate.first_bad_row(crosses, single)}: part of it is behind "
             "the camera, so t(l) is not the length of an image; shorten l or turn û"
         )
     w, b = _perspective_parameters(Q, C_rows, plane, h, single, "Q")
@@ -717,8 +631,8 @@ def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
         segment goes behind the camera).
     """
     plane = as_plane(plane, "screen")
-    directions, single_u = _as_directions(u, "u")
-    cameras, single_c = _as_points(camera, "camera")
+    directions, single_u = validate.directions(u, "u")
+    cameras, single_c = validate.points(camera, "camera")
     if not (single_u and single_c):
         raise ValueError("vanishing_point takes one direction u of shape (3,) and one camera")
     h = _check_camera(cameras, plane, True)
@@ -739,33 +653,6 @@ def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
 # --------------------------------------------------------------------------------------
 # The sphere and spherical coordinates
 # --------------------------------------------------------------------------------------
-
-
-def _as_angles(theta: ArrayLike, phi: ArrayLike):
-    thetas = np.asarray(theta, dtype=float)
-    phis = np.asarray(phi, dtype=float)
-    if not (np.all(np.isfinite(thetas)) and np.all(np.isfinite(phis))):
-        raise ValueError("θ and φ contain NaN or inf; the angles must be finite numbers (radians)")
-    try:
-        thetas, phis = np.broadcast_arrays(thetas, phis)
-    except ValueError:
-        raise ValueError(
-            f"θ has shape {thetas.shape} and φ has shape {phis.shape}; they must have "
-            "the same shape (or one of them be a single number)"
-        ) from None
-    return thetas, phis
-
-
-def _as_sphere(centre: ArrayLike, r: ArrayLike) -> tuple[NDArray[np.float64], float]:
-    centres, single = _as_points(centre, "centre", what="the centre (h, k, l)")
-    if not single:
-        raise ValueError("centre must be one point (h, k, l) of shape (3,)")
-    radius = np.asarray(r, dtype=float) if np.isscalar(r) or np.ndim(r) == 0 else None
-    if radius is None:
-        raise ValueError(f"r must be one number, the radius, not an array of shape {np.shape(r)}")
-    if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"the radius r must be a finite positive number, got {float(radius)!r}")
-    return centres[0], float(radius)
 
 
 def spherical_basis(theta: ArrayLike, phi: ArrayLike):
@@ -789,7 +676,7 @@ def spherical_basis(theta: ArrayLike, phi: ArrayLike):
     u_r, u_theta, u_phi : (3,) or (..., 3) float
         One frame for scalar angles, else one per broadcast pair (θ, φ).
     """
-    thetas, phis = _as_angles(theta, phi)
+    thetas, phis = validate.angles(theta, phi)
     sin_t, cos_t = np.sin(thetas), np.cos(thetas)
     sin_p, cos_p = np.sin(phis), np.cos(phis)
     u_r = np.stack([sin_t * cos_p, sin_t * sin_p, cos_t], axis=-1)
@@ -822,7 +709,7 @@ def spherical_point(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLik
     >>> bool(abs(((P - [1.0, 2.0, 3.0]) ** 2).sum() - 4.0) < 1e-12)
     True
     """
-    centre_point, radius = _as_sphere(centre, r)
+    centre_point, radius = validate.sphere(centre, r)
     u_r, _, _ = spherical_basis(theta, phi)
     return centre_point + radius * u_r
 
@@ -837,7 +724,7 @@ def tangent_plane(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLike)
     -------
     plane : Plane for scalar angles, else an (..., 4) float array of (A, B, C, D) rows
     """
-    centre_point, radius = _as_sphere(centre, r)
+    centre_point, radius = validate.sphere(centre, r)
     u_r, _, _ = spherical_basis(theta, phi)
     P = centre_point + radius * u_r
     D = -np.sum(u_r * P, axis=-1)
@@ -920,12 +807,12 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     >>> hit.case, hit.t1, hit.t2, hit.t_visible
     ('two', 4.0, 6.0, 4.0)
     """
-    centre_point, radius = _as_sphere(centre, r)
-    eyes = _as_points(E, "E", what="the eye")
+    centre_point, radius = validate.sphere(centre, r)
+    eyes = validate.points(E, "E", what="the eye")
     # The directions are normalised block by block below, while each block is in the
     # CPU cache; here they are only checked for shape and finiteness.
-    directions = _as_points(v, "v", what="a direction")
-    count, single = _common_count(E=eyes, v=directions)
+    directions = validate.points(v, "v", what="a direction")
+    count, single = validate.common_count(E=eyes, v=directions)
     one_eye = eyes[1]
     one_direction = directions[1]
     if one_direction:

@@ -372,18 +372,21 @@ def angles(theta: ArrayLike, phi: ArrayLike) -> tuple[NDArray[np.float64], NDArr
 
 
 def _sign_checks(array: NDArray[np.float64], name: str, positive: bool, non_negative: bool,
-                 meaning: str) -> None:
+                 meaning: str | tuple[str, str]) -> None:
+    what, hint = (meaning, "") if isinstance(meaning, str) else meaning
+    hint = f"; {hint}" if hint else ""
     if positive and np.any(array <= 0):
-        raise ValueError(f"{name} must be positive{meaning}, got {array[array <= 0][0]:g}")
+        raise ValueError(f"{name} must be positive{what}, got {array[array <= 0][0]:g}{hint}")
     if non_negative and np.any(array < 0):
-        raise ValueError(f"{name} must be ≥ 0{meaning}, got {array[array < 0][0]:g}")
+        raise ValueError(f"{name} must be ≥ 0{what}, got {array[array < 0][0]:g}{hint}")
 
 
 def scalars(value: ArrayLike, name: str, *, positive: bool = False,
-            non_negative: bool = False, meaning: str = "") -> Rows:
+            non_negative: bool = False, meaning: str | tuple[str, str] = "") -> Rows:
     """A number or an ``(N,)`` array of finite numbers, N ≥ 1, as :class:`Rows`.
 
-    ``meaning`` is added to a sign refusal, e.g. ``" (it is a length)"``.
+    ``meaning`` is added to a sign refusal, e.g. ``" (it is a length)"``, or is a pair
+    (that, a hint) whose hint follows the refusal.
     """
     array = real_array(value, name, "a number or an (N,) array of numbers")
     if array.ndim == 0:
