@@ -33,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from course import validate
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import TOL
 
@@ -199,37 +200,36 @@ def lecture_scene() -> Scene:
 # --------------------------------------------------------------------------------------
 
 
-def _as_vector(value, name: str, what: str = "a point (x, y, z)") -> NDArray[np.float64]:
-    try:
-        vector = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be {what}, not {value!r}") from None
-    if vector.shape != (3,):
-        raise ValueError(f"{name} has shape {vector.shape}; {what} needs 3 coordinates")
-    if not np.all(np.isfinite(vector)):
-        raise ValueError(f"{name} contains NaN or inf; every coordinate must be a finite number")
-    return vector
+#: The largest |coordinate|, radius or screen width a scene may have, and the smallest
+#: scene size: the squares |f|² and r² of the ray–sphere quadratic must stay inside float64
+#: (10³⁰⁸), so a scene of size beyond 10¹⁵⁰ (or entirely below 10⁻¹⁵⁰) cannot be traced
+#: right. Scale such a scene instead: the picture of k·scene is the picture of scene.
+SCENE_SIZE_LIMITS = (1e-150, 1e150)
 
 
-def _check_fraction(value, name: str) -> float:
-    number = float(value)
-    if not 0.0 <= number <= 1.0:
-        raise ValueError(f"{name} must be between 0 and 1, got {number!r}")
-    return number
-
-
-def _check_colour(value, name: str) -> NDArray[np.float64]:
-    colour = _as_vector(value, name, what="a colour (red, green, blue)")
-    if np.any(colour < 0) or np.any(colour > 1):
-        raise ValueError(f"{name} = {tuple(colour.tolist())}; each of red, green, blue must be in [0, 1]")
-    return colour
-
-
-def _check_image_size(width, height) -> tuple[int, int]:
-    for name, value in (("width", width), ("height", height)):
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {value!r}")
-    return int(width), int(height)
+def _check_scene_size(scene: Scene) -> None:
+    sizes = [float(np.max(np.abs(np.asarray(scene.camera.E, dtype=float)))),
+             float(scene.camera.width),
+             float(np.max(np.abs(np.asarray(scene.light.position, dtype=float))))]
+    for sphere in scene.spheres:
+        sizes.append(float(np.max(np.abs(np.asarray(sphere.centre, dtype=float)))))
+        sizes.append(float(sphere.r))
+    for surface in list(scene.planes) + [PlaneSurface(scene.camera.screen)]:
+        plane = as_plane(surface.plane)
+        sizes.append(abs(plane.D) / float(np.linalg.norm(plane.normal)))
+    low, high = SCENE_SIZE_LIMITS
+    largest = max(sizes)
+    if largest > high:
+        raise ValueError(
+            f"the scene reaches {largest:.3g} from the origin (a coordinate, radius, width or "
+            f"plane distance), beyond the ray tracer's limit of {high:g}: the squares in the "
+            "ray–sphere quadratic would overflow float64; scale the scene down"
+        )
+    if largest < low:
+        raise ValueError(
+            f"the whole scene is smaller than {low:g} (its largest size is {largest:.3g}): the "
+            "squares in the ray–sphere quadratic would underflow float64; scale the scene up"
+        )
 
 
 def check_scene(scene: Scene) -> None:
@@ -240,31 +240,33 @@ def check_scene(scene: Scene) -> None:
     screen has a positive width and ``up`` is not perpendicular to the screen; the
     light is a finite point with intensity ≥ 0.
     """
-    if not isinstance(scene, Scene):
-        raise ValueError(f"scene must be a Scene (see lecture_scene()), not {type(scene).__name__}")
+    validate.instance(scene, Scene, "scene", "a Scene (see lecture_scene())")
+    validate.instance(scene.camera, Camera, "scene.camera", "a Camera")
+    validate.instance(scene.light, Light, "scene.light", "a Light")
+    for field in ("spheres", "planes"):
+        validate.instance(getattr(scene, field), (list, tuple), f"scene.{field}", "a list")
     for index, sphere in enumerate(scene.spheres):
         name = f"spheres[{index}]"
-        _as_vector(sphere.centre, f"{name}.centre", what="the centre (h, k, l)")
-        radius = float(sphere.r)
-        if not np.isfinite(radius) or radius <= 0:
-            raise ValueError(f"{name}: the radius r must be a finite positive number, got {radius!r}")
-        _check_colour(sphere.colour, f"{name}.colour")
-        _check_fraction(sphere.mirror, f"{name}.mirror")
+        validate.instance(sphere, Sphere, name, "a Sphere")
+        validate.point(sphere.centre, f"{name}.centre", what="the centre (h, k, l)")
+        validate.sphere(sphere.centre, sphere.r, f"{name}.centre", f"{name}.r")
+        validate.colour(sphere.colour, f"{name}.colour")
+        validate.fraction(sphere.mirror, f"{name}.mirror")
     for index, surface in enumerate(scene.planes):
         name = f"planes[{index}]"
+        validate.instance(surface, PlaneSurface, name, "a PlaneSurface")
         as_plane(surface.plane, f"{name}.plane")
-        _check_colour(surface.colour, f"{name}.colour")
-        _check_fraction(surface.mirror, f"{name}.mirror")
-        if surface.checker is not None and not float(surface.checker) > 0:
-            raise ValueError(f"{name}.checker is the side of a square: it must be > 0 or None")
+        validate.colour(surface.colour, f"{name}.colour")
+        validate.fraction(surface.mirror, f"{name}.mirror")
+        if surface.checker is not None:
+            validate.positive(surface.checker, f"{name}.checker", " (the side of a square, or None)")
     screen_frame(scene.camera, 1, 1)
-    _as_vector(scene.light.position, "light.position")
-    if not float(scene.light.intensity) >= 0:
-        raise ValueError(f"light.intensity must be ≥ 0, got {scene.light.intensity!r}")
-    _check_fraction(scene.ambient, "ambient")
-    _check_colour(scene.background, "background")
-    if not float(scene.shadow_offset) >= 0:
-        raise ValueError(f"shadow_offset is a distance: it must be ≥ 0, got {scene.shadow_offset!r}")
+    validate.point(scene.light.position, "light.position")
+    validate.non_negative(scene.light.intensity, "light.intensity")
+    validate.fraction(scene.ambient, "ambient")
+    validate.colour(scene.background, "background")
+    validate.non_negative(scene.shadow_offset, "shadow_offset", " (it is a distance)")
+    _check_scene_size(scene)
 
 
 # --------------------------------------------------------------------------------------
@@ -309,13 +311,12 @@ def screen_frame(camera: Camera, width: int, height: int) -> ScreenFrame:
     >>> frame.centre.tolist(), frame.forward.tolist(), frame.right.tolist()
     ([0.0, 1.6, 5.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0])
     """
-    pixels_wide, pixels_high = _check_image_size(width, height)
+    pixels_wide, pixels_high = validate.image_size(width, height)
     screen = as_plane(camera.screen, "camera.screen")
-    E = _as_vector(camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
-    up_wanted = _as_vector(camera.up, "camera.up", what="a direction")
-    screen_width = float(camera.width)
-    if not (np.isfinite(screen_width) and screen_width > 0):
-        raise ValueError(f"camera.width is the width of the screen: it must be > 0, got {camera.width!r}")
+    validate.instance(camera, Camera, "camera", "a Camera")
+    E = validate.point(camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
+    up_wanted = validate.point(camera.up, "camera.up", what="a direction")
+    screen_width = validate.positive(camera.width, "camera.width", " (the width of the screen)")
     normal = screen.normal
     h = -(normal @ E + screen.D)
     scale = max(1.0, float(np.max(np.abs(E))), abs(screen.D) / np.linalg.norm(normal))
@@ -360,7 +361,7 @@ def pixel_centres(camera: Camera, width: int, height: int) -> NDArray[np.float64
 
 def primary_rays(camera: Camera, width: int, height: int) -> NDArray[np.float64]:
     """v̂ = (P₁ − E)/|P₁ − E| for every pixel, shape (height, width, 3)."""
-    offsets = pixel_centres(camera, width, height) - _as_vector(camera.E, "camera.E")
+    offsets = pixel_centres(camera, width, height) - validate.point(camera.E, "camera.E")
     return offsets / np.linalg.norm(offsets, axis=-1, keepdims=True)
 
 
@@ -477,8 +478,9 @@ def nearest_hits(scene: Scene, origins, directions, t_min: float = 0.0):
     ----------
     scene : Scene
     origins : (3,) or (N, 3) float
-    directions : (N, 3) float
-        Unit directions.
+        One origin for every ray, or one per ray.
+    directions : (3,) or (N, 3) float
+        Any non-zero length: normalised here, so that t is a distance.
     t_min : float
         Hits at t ≤ t_min are ignored.
 
@@ -490,10 +492,14 @@ def nearest_hits(scene: Scene, origins, directions, t_min: float = 0.0):
         Which object was hit: 0 … S − 1 the spheres, S … S + P − 1 the planes, −1 nothing.
     """
     packed = _pack(scene)
-    origins = np.asarray(origins, dtype=float)
-    origin_rows = origins.reshape(3, 1) if origins.shape == (3,) else np.ascontiguousarray(origins.T)
-    direction_rows = np.ascontiguousarray(np.asarray(directions, dtype=float).T)
-    return _nearest(packed, origin_rows, direction_rows, t_min)
+    origin_rows = validate.points(origins, "origins", what="a ray origin")
+    direction_rows = validate.directions(directions, "directions")
+    count, _ = validate.common_count(origins=origin_rows, directions=direction_rows)
+    t_min = validate.finite(t_min, "t_min")
+    origins = origin_rows.values
+    origins = origins.reshape(3, 1) if origin_rows.single else np.ascontiguousarray(origins.T)
+    directions = np.ascontiguousarray(direction_rows.broadcast(count).T)
+    return _nearest(packed, origins, directions, t_min)
 
 
 def _nearest(packed: _Packed, origins, directions, t_min: float):
@@ -557,9 +563,9 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
     Parameters
     ----------
     scene : Scene
-    points : (N, 3) float
-    normals : (N, 3) float or None
-        Unit normals; None starts the rays at the points themselves.
+    points : (3,) or (N, 3) float
+    normals : (3,) or (N, 3) float or None
+        The normals (normalised here); None starts the rays at the points themselves.
     offset : float or None
         None uses ``scene.shadow_offset``.
 
@@ -568,10 +574,17 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
     blocked : (N,) bool
     """
     packed = _pack(scene)
-    origins = np.ascontiguousarray(np.asarray(points, dtype=float).T)
+    point_rows = validate.points(points, "points", what="a hit point")
+    origins = np.ascontiguousarray(point_rows.values.T)
+    if offset is not None:
+        offset = validate.non_negative(offset, "offset", " (it is a distance)")
     if normals is not None:
-        step = packed.offset if offset is None else float(offset)
-        origins = origins + step * np.asarray(normals, dtype=float).T
+        normal_rows = validate.directions(normals, "normals")
+        count, _ = validate.common_count(points=point_rows, normals=normal_rows)
+        if point_rows.single and not normal_rows.single:
+            origins = np.broadcast_to(origins, (3, count))
+        step = packed.offset if offset is None else offset
+        origins = origins + step * normal_rows.broadcast(count).T
     to_light = packed.light[:, None] - origins
     distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
     return _blocked(packed, origins, to_light / distances, distances)
@@ -726,7 +739,8 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) 
     (5.2, 0)
     """
     packed = _pack(scene)
-    width, height = _check_image_size(width, height)
+    width, height = validate.image_size(width, height)
+    tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)
     frame = screen_frame(scene.camera, width, height)
     t_image = np.empty((height, width))
     index_image = np.empty((height, width), dtype=np.intp)
@@ -756,7 +770,8 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     ----------
     scene : Scene
     width, height : int
-        The image size in pixels.
+        The image size in pixels, at most :data:`course.validate.MAX_IMAGE_PIXELS`
+        (2²⁴ = 4096 × 4096) in all: beyond that the image alone takes more than 400 MB.
     shadows : bool
         Cast a shadow ray from every lit hit towards the light.
     bounce : bool
@@ -774,10 +789,13 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
         Row 0 is the top of the picture.
     """
     packed = _pack(scene)
-    width, height = _check_image_size(width, height)
-    offset = packed.offset if shadow_offset is None else float(shadow_offset)
-    if not offset >= 0:
-        raise ValueError(f"shadow_offset is a distance: it must be ≥ 0, got {shadow_offset!r}")
+    width, height = validate.image_size(width, height)
+    offset = (packed.offset if shadow_offset is None
+              else validate.non_negative(shadow_offset, "shadow_offset", " (it is a distance)"))
+    validate.instance(shadows, (bool, np.bool_), "shadows", "True or False")
+    validate.instance(bounce, (bool, np.bool_), "bounce", "True or False")
+    tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)
+    workers = validate.count(workers, "workers", minimum=1, maximum=64)
     frame = screen_frame(scene.camera, width, height)
     image = np.empty((height, width, 3))
     origin = frame.E.reshape(3, 1)

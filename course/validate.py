@@ -346,7 +346,8 @@ def sphere(centre: ArrayLike, r: Any, centre_name: str = "centre",
         raise ValueError(f"{radius_name} must be one number, the radius, not an array of shape {radius_array.shape}")
     radius = float(radius_array)
     if not np.isfinite(radius) or radius <= 0:
-        raise ValueError(f"the radius {radius_name} must be a finite positive number, got {radius!r}")
+        where = "" if radius_name == "r" else f"{radius_name}: "
+        raise ValueError(f"{where}the radius r must be a finite positive number, got {radius!r}")
     return centre_point, radius
 
 
