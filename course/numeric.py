@@ -35,6 +35,7 @@ __all__ = [
     "perspective_project_point",
     "perspective_project_segment",
     "vanishing_point",
+    "camera_height",
     "spherical_basis",
     "spherical_point",
     "tangent_plane",
@@ -435,6 +436,27 @@ def _check_camera(cameras: NDArray[np.float64], plane: Plane, single: bool) -> N
             "the camera itself, so nothing can be projected; move the camera off the screen"
         )
     return h
+
+
+def camera_height(camera: ArrayLike, plane: PlaneLike) -> float:
+    """h = −(n·camera + D) for one camera, refusing a camera that lies on its screen.
+
+    h/|n| is the signed distance from the screen to the camera, measured against n;
+    every perspective function needs h ≠ 0.
+
+    Raises
+    ------
+    ValueError
+        "the camera lies on its screen …" (as :func:`perspective_ray`).
+
+    Examples
+    --------
+    >>> camera_height([0, 0, 0], (0, 0, 1, -1))
+    1.0
+    """
+    screen = as_plane(plane, "screen")
+    position = validate.point(camera, "camera")
+    return float(_check_camera(position[None, :], screen, True)[0])
 
 
 def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.float64],
