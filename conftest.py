@@ -6,9 +6,9 @@ kernels inherit them.
 
 import os
 
-if not os.environ.get("DISPLAY"):
-    # Without it VTK first tries X and prints "bad X server connection" to stderr.
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+from course._display import select_offscreen_window
+
+select_offscreen_window()
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
 # CI runs the property tests on a fixed sequence of examples, so that a run on the same

@@ -29,15 +29,15 @@ from __future__ import annotations
 import argparse
 import html
 import json
-import os
 import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+from course._display import select_offscreen_window  # noqa: E402
+
+select_offscreen_window()
 
 __all__ = ["KeyScene", "SCENES", "key_scene_for", "export_scene", "export_handout",
            "build_site", "main"]

@@ -36,20 +36,19 @@ from __future__ import annotations
 import asyncio
 import html
 import io
-import os
 import threading
-
-if not os.environ.get("DISPLAY"):
-    # As in course.figures: without a display VTK would first try X and print
-    # "bad X server connection" into the notebook; EGL renders off-screen silently.
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
-import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from course._display import BACKEND_VARIABLE, select_offscreen_window
 
-from course import numeric
+# Before VTK loads (see course._display).
+select_offscreen_window()
+
+import numpy as np  # noqa: E402
+from numpy.typing import ArrayLike, NDArray  # noqa: E402
+
+from course import numeric, validate  # noqa: E402
 
 __all__ = [
     "BACKEND_VARIABLE",
@@ -63,8 +62,6 @@ __all__ = [
     "explore_ray_sphere",
 ]
 
-#: The environment variable that chooses the figure backend, shared with course.figures.
-BACKEND_VARIABLE = "COURSE_FIGURES_BACKEND"
 #: Backends whose view is a live trame viewer the mouse can rotate.
 LIVE_BACKENDS = ("trame", "server", "client")
 #: Backends an explorer can show itself in.
@@ -85,24 +82,6 @@ def skip_vtk_wasm() -> None:
     from course.figures import skip_vtk_wasm as skip
 
     skip()
-
-
-def _colours() -> dict[str, str]:
-    """The workbook's palette (course.figures), by what the explorers draw."""
-    from course.figures import PALETTE
-
-    return {
-        "plane": PALETTE.plane,
-        "screen": PALETTE.screen,
-        "P": PALETTE.P,
-        "Q": PALETTE.Q,
-        "P1": PALETTE.projected,
-        "P2": PALETTE.unseen,  # the exit point, which the eye does not see
-        "ray": PALETTE.ray,
-        "segment": PALETTE.segment,
-        "camera": PALETTE.camera,
-        "sphere": PALETTE.sphere,
-    }
 
 
 def backend(name: str | None = None) -> str:
@@ -133,6 +112,7 @@ def backend(name: str | None = None) -> str:
         import course.figures  # noqa: F401  (its import applies COURSE_FIGURES_BACKEND)
 
         name = str(pv.global_theme.jupyter_backend)
+    validate.instance(name, str, "backend", "the name of a figure backend, e.g. 'static'")
     chosen = name.strip().lower()
     if chosen not in _KNOWN_BACKENDS:
         raise ValueError(
@@ -154,83 +134,19 @@ class SliderSpec:
     value: float
 
 
+def _check_starts(specs: list[SliderSpec]) -> None:
+    """Refuse a start value outside its slider, as :meth:`Explorer.set` does (a slider clips)."""
+    for spec in specs:
+        if not spec.minimum <= spec.value <= spec.maximum:
+            raise ValueError(
+                f"{spec.description} starts at {spec.value:g}, outside its slider's range "
+                f"[{spec.minimum:g}, {spec.maximum:g}]; start inside it"
+            )
+
+
 # --------------------------------------------------------------------------------------
-# Moving meshes in place
+# Moving meshes in place: course.figures' moving primitives
 # --------------------------------------------------------------------------------------
-
-
-def _frame_for_normal(normal: NDArray[np.float64]) -> NDArray[np.float64]:
-    """A rotation whose third column is n̂: it turns the xy-plane into the plane ⊥ n̂."""
-    n_hat = normal / np.linalg.norm(normal)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(n_hat[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    first = np.cross(helper, n_hat)
-    first /= np.linalg.norm(first)
-    second = np.cross(n_hat, first)
-    return np.column_stack([first, second, n_hat])
-
-
-def _overwrite_points(mesh, points: NDArray[np.float64]) -> None:
-    """Write new coordinates into the mesh's existing point array (same size, in place).
-
-    The array and its buffer on the graphics card stay the same objects; only their
-    contents change, which is the cheapest update and the one every view handles.
-    """
-    mesh.points[:] = points
-    mesh.GetPoints().Modified()
-
-
-class _Marker:
-    """A small sphere that marks a point; moving it overwrites the mesh's points."""
-
-    def __init__(self, plotter, colour: str, radius: float):
-        import pyvista as pv
-
-        self.template = pv.Sphere(radius=radius, theta_resolution=16, phi_resolution=16)
-        self.mesh = self.template.copy()
-        self.actor = plotter.add_mesh(self.mesh, color=colour, smooth_shading=True)
-
-    def move_to(self, point: ArrayLike | None) -> None:
-        if point is None:
-            self.actor.SetVisibility(False)
-            return
-        _overwrite_points(self.mesh, self.template.points + np.asarray(point, dtype=float))
-        self.actor.SetVisibility(True)
-
-
-class _Segment:
-    """A straight line between two points, as a tube-free line actor."""
-
-    def __init__(self, plotter, colour: str, width: float = 4.0, dashed: bool = False):
-        import pyvista as pv
-
-        self.mesh = pv.Line((0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
-        self.actor = plotter.add_mesh(self.mesh, color=colour, line_width=width)
-        if dashed:
-            self.actor.prop.line_stipple_pattern = 0x0F0F  # ignored where unsupported
-
-    def move_to(self, start: ArrayLike | None, end: ArrayLike | None = None) -> None:
-        if start is None or end is None:
-            self.actor.SetVisibility(False)
-            return
-        _overwrite_points(self.mesh, np.array([start, end], dtype=float))
-        self.actor.SetVisibility(True)
-
-
-class _PlanePatch:
-    """A square piece of the plane A·x + B·y + C·z + D = 0, centred where it is told."""
-
-    def __init__(self, plotter, colour: str, size: float, opacity: float = 0.45):
-        import pyvista as pv
-
-        self.template = pv.Plane(center=(0.0, 0.0, 0.0), direction=(0.0, 0.0, 1.0),
-                                 i_size=size, j_size=size, i_resolution=8, j_resolution=8)
-        self.mesh = self.template.copy()
-        self.actor = plotter.add_mesh(self.mesh, color=colour, opacity=opacity,
-                                      show_edges=True, edge_color="#6baed6")
-
-    def move_to(self, plane: numeric.Plane, centre: ArrayLike) -> None:
-        rotation = _frame_for_normal(plane.normal)
-        _overwrite_points(self.mesh, self.template.points @ rotation.T + np.asarray(centre, dtype=float))
 
 
 @dataclass
@@ -241,38 +157,11 @@ class _Surface:
     actor: object
 
 
-class _Labels:
-    """Text labels that follow points: the label positions live in one point cloud.
+def _primitives():
+    """course.figures.primitives, imported when an explorer is built (it loads VTK)."""
+    from course.figures import primitives
 
-    Labels are given by name; the text shown writes digits as subscripts (P1 → P₁).
-    """
-
-    def __init__(self, plotter, names: list[str]):
-        import pyvista as pv
-        from vtkmodules.vtkCommonCore import vtkStringArray
-
-        from course.figures import _LABEL_FONT  # DejaVu Sans: it has the subscripts
-
-        self.names = names
-        self.cloud = pv.PolyData(np.zeros((len(names), 3)))
-        subscripts = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
-        texts = [name.translate(subscripts) if _LABEL_FONT else name for name in names]
-        # Through VTK itself: PyVista accepts only ASCII strings, VTK takes UTF-8.
-        label_array = vtkStringArray()
-        label_array.SetName("labels")
-        for text in texts:
-            label_array.InsertNextValue(text)
-        self.cloud.GetPointData().AddArray(label_array)
-        plotter.add_point_labels(self.cloud, "labels", always_visible=True, show_points=False,
-                                 shape=None, font_size=18, text_color="black", bold=False,
-                                 font_file=_LABEL_FONT)
-
-    def move_to(self, positions: Mapping[str, ArrayLike | None]) -> None:
-        # A label whose point does not exist is parked far outside the view.
-        parked = np.array([1e6, 1e6, 1e6])
-        rows = [np.asarray(positions.get(name), dtype=float) if positions.get(name) is not None
-                else parked for name in self.names]
-        _overwrite_points(self.cloud, np.array(rows))
+    return primitives
 
 
 # --------------------------------------------------------------------------------------
@@ -482,13 +371,15 @@ class Explorer:
                 f"{self.title} has no slider {', '.join(map(repr, unknown))}; "
                 f"its sliders are {', '.join(self.sliders)}"
             )
-        for name, value in values.items():
+        checked = {name: validate.finite(value, name) for name, value in values.items()}
+        for name, value in checked.items():
             slider = self.sliders[name]
             if not slider.min <= value <= slider.max:
                 raise ValueError(
                     f"{name} = {value:g} is outside its slider's range "
                     f"[{slider.min:g}, {slider.max:g}]"
                 )
+        values = checked
         self._holding = True
         try:
             for name, value in values.items():
@@ -550,7 +441,7 @@ def _new_plotter(view_from: ArrayLike, view_up: ArrayLike, bounds: ArrayLike):
     # No multisampling (PyVista's default is 8 samples): on a software renderer that
     # alone costs more than the rest of an update, and the lines stay readable.
     plotter.render_window.SetMultiSamples(MULTI_SAMPLES)
-    plotter.set_background("white")
+    plotter.set_background(_primitives().PALETTE.background)
     plotter.add_axes(line_width=3)
     box = np.asarray(bounds, dtype=float)
     focal = np.array([box[0] + box[1], box[2] + box[3], box[4] + box[5]]) / 2.0
@@ -600,22 +491,23 @@ def explore_point_onto_plane(P: ArrayLike = (1.0, 0.5, 2.0), *, tilt: float = 20
         ``a`` (the distance from P to the plane), ``v`` (v̂), ``P1`` and the plane's
         ``A``, ``B``, ``C``, ``D``.
     """
-    start, _ = numeric._as_points(P, "P")
+    start = validate.point(P, "P")
     specs = [
-        SliderSpec("x", "P: x₀", -3.0, 3.0, 0.05, float(start[0, 0])),
-        SliderSpec("y", "P: y₀", -3.0, 3.0, 0.05, float(start[0, 1])),
-        SliderSpec("z", "P: z₀", -3.0, 3.0, 0.05, float(start[0, 2])),
-        SliderSpec("tilt", "tilt (°)", 0.0, 80.0, 1.0, float(tilt)),
-        SliderSpec("turn", "turn (°)", -180.0, 180.0, 1.0, float(turn)),
-        SliderSpec("offset", "offset −D", -2.0, 2.0, 0.05, float(offset)),
+        SliderSpec("x", "P: x₀", -3.0, 3.0, 0.05, float(start[0])),
+        SliderSpec("y", "P: y₀", -3.0, 3.0, 0.05, float(start[1])),
+        SliderSpec("z", "P: z₀", -3.0, 3.0, 0.05, float(start[2])),
+        SliderSpec("tilt", "tilt (°)", 0.0, 80.0, 1.0, validate.finite(tilt, "tilt")),
+        SliderSpec("turn", "turn (°)", -180.0, 180.0, 1.0, validate.finite(turn, "turn")),
+        SliderSpec("offset", "offset −D", -2.0, 2.0, 0.05, validate.finite(offset, "offset")),
     ]
+    _check_starts(specs)
+    draw_with = _primitives()
     plotter = _new_plotter((1.0, -0.9, 0.6), (0.0, 0.0, 1.0), (-3, 3, -3, 3, -3, 3))
-    colours = _colours()
-    patch = _PlanePatch(plotter, colours["plane"], size=6.0)
-    marker_P = _Marker(plotter, colours["P"], 0.12)
-    marker_P1 = _Marker(plotter, colours["P1"], 0.12)
-    ray = _Segment(plotter, colours["ray"], width=5.0)
-    labels = _Labels(plotter, ["P", "P1"])
+    patch = draw_with.MovingPlanePatch(plotter, "plane", size=6.0)
+    marker_P = draw_with.MovingPoint(plotter, "P", 0.12)
+    marker_P1 = draw_with.MovingPoint(plotter, "projected", 0.12)
+    ray = draw_with.MovingSegment(plotter, "ray", width=5.0)
+    labels = draw_with.MovingLabels(plotter, ["P", "P1"])
 
     def draw(values: dict[str, float]) -> dict:
         n_hat = _tilted_normal(values["tilt"], values["turn"])
@@ -681,33 +573,35 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
         When the camera cannot see the segment the numbers are NaN and ``message``
         says why.
     """
-    start, _ = numeric._as_points(P, "P")
-    direction, _ = numeric._as_directions(u, "u")
-    start, direction = start[0], direction[0]
-    cam, _ = numeric._as_points(camera, "camera")
+    start = validate.point(P, "P")
+    direction = validate.direction(u, "u")
+    cam = validate.point(camera, "camera")
+    numeric.camera_height(cam, PERSPECTIVE_SCREEN)  # refuses a camera on its screen
     specs = [
-        SliderSpec("camera_x", "camera x_c", -3.0, 3.0, 0.05, float(cam[0, 0])),
-        SliderSpec("camera_y", "camera y_c", -3.0, 3.0, 0.05, float(cam[0, 1])),
-        SliderSpec("camera_z", "camera z_c", 0.5, 6.0, 0.05, float(cam[0, 2])),
-        SliderSpec("l", "length l", 0.0, 5.0, 0.05, float(l)),
+        SliderSpec("camera_x", "camera x_c", -3.0, 3.0, 0.05, float(cam[0])),
+        SliderSpec("camera_y", "camera y_c", -3.0, 3.0, 0.05, float(cam[1])),
+        SliderSpec("camera_z", "camera z_c", 0.5, 6.0, 0.05, float(cam[2])),
+        SliderSpec("l", "length l", 0.0, 5.0, 0.05,
+                   validate.non_negative(l, "l", " (it is a length)")),
     ]
+    _check_starts(specs)
     far_end = start + specs[3].maximum * direction
     reach = np.array([start, far_end, [-3.0, -3.0, 0.5], [3.0, 3.0, specs[2].maximum]])
     bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
+    draw_with = _primitives()
     plotter = _new_plotter((1.0, -1.3, 0.35), (0.0, 0.0, 1.0), bounds)
-    colours = _colours()
-    screen = _PlanePatch(plotter, colours["screen"], size=6.0)
+    screen = draw_with.MovingPlanePatch(plotter, "screen", size=6.0, edge_role="screen_edge")
     screen.move_to(PERSPECTIVE_SCREEN, (0.0, 0.0, 0.0))
-    marker_camera = _Marker(plotter, colours["camera"], 0.15)
-    marker_P = _Marker(plotter, colours["P"], 0.1)
-    marker_Q = _Marker(plotter, colours["Q"], 0.1)
-    marker_P1 = _Marker(plotter, colours["P1"], 0.08)
-    marker_Q1 = _Marker(plotter, colours["P1"], 0.08)
-    segment = _Segment(plotter, colours["segment"], width=6.0)
-    image = _Segment(plotter, colours["P1"], width=6.0)
-    ray_P = _Segment(plotter, colours["ray"], width=2.0)
-    ray_Q = _Segment(plotter, colours["ray"], width=2.0)
-    labels = _Labels(plotter, ["camera", "P", "Q", "P1", "Q1"])
+    marker_camera = draw_with.MovingPoint(plotter, "camera", 0.15)
+    marker_P = draw_with.MovingPoint(plotter, "P", 0.1)
+    marker_Q = draw_with.MovingPoint(plotter, "Q", 0.1)
+    marker_P1 = draw_with.MovingPoint(plotter, "projected", 0.08)
+    marker_Q1 = draw_with.MovingPoint(plotter, "projected", 0.08)
+    segment = draw_with.MovingSegment(plotter, "segment", width=6.0)
+    image = draw_with.MovingSegment(plotter, "projected", width=6.0)
+    ray_P = draw_with.MovingSegment(plotter, "ray", width=2.0)
+    ray_Q = draw_with.MovingSegment(plotter, "ray", width=2.0)
+    labels = draw_with.MovingLabels(plotter, ["camera", "P", "Q", "P1", "Q1"])
 
     def draw(values: dict[str, float]) -> dict:
         eye = np.array([values["camera_x"], values["camera_y"], values["camera_z"]])
@@ -791,9 +685,9 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
         ``discriminant`` (b² − 4ac for the unit v̂), ``case`` (``"two"``,
         ``"tangent"`` or ``"none"``), ``t1``, ``t2``, ``P1``, ``P2``.
     """
-    centre_point, radius = numeric._as_sphere(centre, r)
-    eye_start, _ = numeric._as_points(E, "E", what="the eye")
-    towards_eye = eye_start[0] - centre_point
+    centre_point, radius = validate.sphere(centre, r)
+    eye_start = validate.point(E, "E", what="the eye")
+    towards_eye = eye_start - centre_point
     distance_start = float(np.linalg.norm(towards_eye))
     if distance_start <= radius:
         raise ValueError("the eye E must start outside the sphere: |E − (h, k, l)| > r")
@@ -804,11 +698,13 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
     right /= np.linalg.norm(right)
     up = np.cross(right, -back)
     specs = [
-        SliderSpec("aim_right", "aim right (°)", -40.0, 40.0, 0.5, float(aim_right)),
-        SliderSpec("aim_up", "aim up (°)", -40.0, 40.0, 0.5, float(aim_up)),
-        SliderSpec("distance", "|E − centre|", 3.5, 9.0, 0.1, min(max(distance_start, 3.5), 9.0)),
+        SliderSpec("aim_right", "aim right (°)", -40.0, 40.0, 0.5,
+                   validate.finite(aim_right, "aim_right")),
+        SliderSpec("aim_up", "aim up (°)", -40.0, 40.0, 0.5, validate.finite(aim_up, "aim_up")),
+        SliderSpec("distance", "|E − centre|", 3.5, 9.0, 0.1, distance_start),
         SliderSpec("r", "radius r", 0.2, 3.0, 0.05, float(radius)),
     ]
+    _check_starts(specs)
     import pyvista as pv
 
     # Seen from the side, a little from above: the ray runs across the picture.
@@ -816,18 +712,18 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
     reach = np.array([farthest_eye, centre_point - 4.0 * back, centre_point - 3.5 * up,
                       centre_point + 3.5 * up])
     bounds = np.ravel(np.column_stack([reach.min(axis=0), reach.max(axis=0)]))
+    draw_with = _primitives()
     plotter = _new_plotter(right + 0.35 * up - 0.2 * back, up, bounds)
-    colours = _colours()
     unit_sphere = pv.Sphere(radius=1.0, center=(0.0, 0.0, 0.0),
                             theta_resolution=40, phi_resolution=40)
     sphere_mesh = unit_sphere.copy()
-    sphere = _Surface(sphere_mesh, plotter.add_mesh(sphere_mesh, color=colours["sphere"],
+    sphere = _Surface(sphere_mesh, plotter.add_mesh(sphere_mesh, color=draw_with.PALETTE.sphere,
                                                     opacity=0.3, smooth_shading=True))
-    marker_E = _Marker(plotter, colours["camera"], 0.15)
-    marker_P1 = _Marker(plotter, colours["P"], 0.1)
-    marker_P2 = _Marker(plotter, colours["P2"], 0.1)
-    ray = _Segment(plotter, colours["ray"], width=4.0)
-    labels = _Labels(plotter, ["E", "P1", "P2"])
+    marker_E = draw_with.MovingPoint(plotter, "camera", 0.15)
+    marker_P1 = draw_with.MovingPoint(plotter, "P", 0.1)
+    marker_P2 = draw_with.MovingPoint(plotter, "unseen", 0.1)  # the exit, which the eye does not see
+    ray = draw_with.MovingSegment(plotter, "ray", width=4.0)
+    labels = draw_with.MovingLabels(plotter, ["E", "P1", "P2"])
 
     drawn_radius = [None]
 
@@ -835,7 +731,7 @@ def explore_ray_sphere(E: ArrayLike = (0.0, -6.0, 0.0), centre: ArrayLike = (0.0
         radius_now = values["r"]
         # The sphere is the largest mesh: rewrite its points only when r moves.
         if radius_now != drawn_radius[0]:
-            _overwrite_points(sphere_mesh, unit_sphere.points * radius_now + centre_point)
+            draw_with.overwrite_points(sphere_mesh, unit_sphere.points * radius_now + centre_point)
             drawn_radius[0] = radius_now
         eye = centre_point + values["distance"] * back
         across, upward = np.radians(values["aim_right"]), np.radians(values["aim_up"])

@@ -13,7 +13,6 @@ so that re-running an unchanged notebook gives an unchanged file.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -24,8 +23,9 @@ from nbclient import NotebookClient
 ROOT = Path(__file__).resolve().parents[1]
 
 # The same environment as the test run (tests/conftest.py): EGL without a display.
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+from course._display import select_offscreen_window  # noqa: E402
+
+select_offscreen_window()
 
 
 def clean_metadata(notebook: nbformat.NotebookNode) -> None:
