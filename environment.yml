@@ -26,6 +26,7 @@ dependencies:
   - hypothesis>=6.100,<7
   - mpmath>=1.3,<2
   - pytest-xdist>=3.6,<4
+  - import-linter>=2.1,<3
   # from PyPI: not all of these are packaged for conda-forge
   - pip:
       - trame-pyvista[jupyter]>=0.3.6,<0.4

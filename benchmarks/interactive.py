@@ -31,8 +31,9 @@ import time
 from pathlib import Path
 
 # A plain script, not pytest: render off-screen through EGL without a display.
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+from course._display import select_offscreen_window  # noqa: E402
+
+select_offscreen_window()
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))

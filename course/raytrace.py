@@ -260,13 +260,18 @@ def check_scene(scene: Scene) -> None:
         validate.fraction(surface.mirror, f"{name}.mirror")
         if surface.checker is not None:
             validate.positive(surface.checker, f"{name}.checker", " (the side of a square, or None)")
-    screen_frame(scene.camera, 1, 1)
     validate.point(scene.light.position, "light.position")
     validate.non_negative(scene.light.intensity, "light.intensity")
     validate.fraction(scene.ambient, "ambient")
     validate.colour(scene.background, "background")
     validate.non_negative(scene.shadow_offset, "shadow_offset", " (it is a distance)")
+    # The camera is checked too, but only after the scene's size: a camera ~10⁻²⁰⁰ from
+    # its screen in a scene of size 10⁻²⁰⁰ is not "on" it, and the limit is the reason.
+    validate.point(scene.camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
+    as_plane(scene.camera.screen, "camera.screen")
+    validate.positive(scene.camera.width, "camera.width", " (the width of the screen)")
     _check_scene_size(scene)
+    screen_frame(scene.camera, 1, 1)
 
 
 # --------------------------------------------------------------------------------------
@@ -311,15 +316,17 @@ def screen_frame(camera: Camera, width: int, height: int) -> ScreenFrame:
     >>> frame.centre.tolist(), frame.forward.tolist(), frame.right.tolist()
     ([0.0, 1.6, 5.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0])
     """
+    validate.instance(camera, Camera, "camera", "a Camera")
     pixels_wide, pixels_high = validate.image_size(width, height)
     screen = as_plane(camera.screen, "camera.screen")
-    validate.instance(camera, Camera, "camera", "a Camera")
     E = validate.point(camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
     up_wanted = validate.point(camera.up, "camera.up", what="a direction")
     screen_width = validate.positive(camera.width, "camera.width", " (the width of the screen)")
     normal = screen.normal
     h = -(normal @ E + screen.D)
-    scale = max(1.0, float(np.max(np.abs(E))), abs(screen.D) / np.linalg.norm(normal))
+    # The size of this camera's scene, with no floor: a scene 10⁻¹⁰⁰ across is as good as
+    # one 1 across (the ray tracer's limits are SCENE_SIZE_LIMITS).
+    scale = max(float(np.max(np.abs(E))), abs(screen.D) / np.linalg.norm(normal), screen_width)
     if abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale:
         raise ValueError(
             "the camera lies on its screen A·x + B·y + C·z + D = 0: every ray from it meets "

@@ -500,7 +500,7 @@ def image_size(width: Any, height: Any, max_pixels: int = MAX_IMAGE_PIXELS) -> t
 def instance(value: Any, kind: type | tuple[type, ...], name: str, what: str) -> Any:
     """``value`` itself when it is a ``kind``; else a :class:`TypeError` naming ``name``."""
     if not isinstance(value, kind):
-        raise TypeError(f"{name} must be {what}, not {type(value).__name__} {value!r}")
+        raise TypeError(f"{name} must be {what}, not {value!r}")
     return value
 
 

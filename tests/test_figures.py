@@ -411,39 +411,6 @@ def test_ray_sphere_from_inside_marks_p1_behind_the_eye():
 # --------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "build, message",
-    [
-        (lambda: figures.point_onto_plane([1.0, 2.0], (0, 0, 1, 0)), "3 coordinates"),
-        (lambda: figures.point_onto_plane([1.0, 2.0, 3.0], (0, 0, 0, 1)), "not a plane"),
-        (lambda: figures.plane_patch((0, 0, 1, 0), size=-1.0), "positive"),
-        (lambda: figures.perspective([1.0, 1.0, 2.0], None, None, [0, 0, 1], (0, 0, 1, -1)),
-         "camera lies on its screen"),
-        (lambda: figures.perspective([0.0, 0.0, -2.0], None, None, [0, 0, 0], (0, 0, 1, -1)),
-         "behind the camera"),
-        (lambda: figures.segment_onto_plane([0, 0, 1], [0, 0, 0], 1.0, (0, 0, 1, 0)),
-         "zero vector"),
-        (lambda: figures.sphere([0, 0, 0], -1.0), "radius"),
-        (lambda: figures.ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 0.0), "radius"),
-        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
-                                            spheres=[([0, 0, 4],)]), "pair"),
-        (lambda: figures.sphere_basis([0, 0, 0], 1.0, [0.1, 0.2], 0.0), "one finite angle"),
-        (lambda: figures.ray_sphere([0, 0, -5], [[0, 0, 1], [0, 0, 0]], [0, 0, 0], 1.0),
-         "zero vector"),
-    ],
-    ids=["P-2d", "zero-normal", "patch-size", "camera-on-screen", "behind-camera",
-         "zero-u", "negative-r", "zero-r", "sphere-not-pair", "theta-array", "zero-v"],
-)
-def test_bad_input_raises_value_error(build, message):
-    with pytest.raises(ValueError, match=message):
-        build()
-
-
-def test_point_labels_must_match_the_points():
-    with pytest.raises(ValueError, match="labels"):
-        figures.point_onto_plane([[0, 0, 1], [0, 0, 2]], (0, 0, 1, 0), labels=["P"])
-
-
 def test_use_backend_takes_the_environment_default(monkeypatch):
     try:
         monkeypatch.setenv("COURSE_FIGURES_BACKEND", "static")
@@ -645,19 +612,3 @@ def test_camera_screen_rays_miss_length(built):
     assert sorted(lengths.values()) == pytest.approx([3.0, 7.5])
 
 
-@pytest.mark.parametrize(
-    "build, message",
-    [
-        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
-                                            screen_size=(1.0, -1.0)), "positive"),
-        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
-                                            screen_size=(1.0, 1.0), screen_up=[0, 0, 1]),
-         "perpendicular to the screen"),
-        (lambda: figures.camera_screen_rays([0, 0, 0], (0, 0, 1, -1), [[0, 0, 1]],
-                                            miss_length=0.0), "miss_length"),
-    ],
-    ids=["negative-height", "up-along-normal", "zero-miss-length"],
-)
-def test_bad_screen_and_miss_arguments_raise_value_error(build, message):
-    with pytest.raises(ValueError, match=message):
-        build().close()

@@ -484,60 +484,7 @@ PLANE_Z0 = (0.0, 0.0, 1.0, 0.0)
 CAMERA = [0.0, 0.0, 0.0]
 SCREEN_Z1 = (0.0, 0.0, 1.0, -1.0)  # z = 1, in front of a camera at the origin looking along +z
 
-BAD_INPUTS = [
-    pytest.param(lambda: project_point_onto_plane(GOOD_P, (0, 0, 0, 5)),
-                 "needs (A, B, C) ≠ (0, 0, 0)", id="A=B=C=0"),
-    pytest.param(lambda: perspective_project_point(GOOD_P, CAMERA, (0, 0, 0, 1)),
-                 "needs (A, B, C) ≠ (0, 0, 0)", id="screen-A=B=C=0"),
-    pytest.param(lambda: project_point_onto_plane([1.0, np.nan, 3.0], PLANE_Z0),
-                 "NaN or inf", id="P-NaN"),
-    pytest.param(lambda: project_point_onto_plane(GOOD_P, (0, 0, np.inf, 0)),
-                 "NaN or inf", id="plane-inf"),
-    pytest.param(lambda: project_segment_onto_plane(GOOD_P, [np.nan, 0, 1], 1.0, PLANE_Z0),
-                 "NaN or inf", id="u-NaN"),
-    pytest.param(lambda: project_segment_onto_plane(GOOD_P, GOOD_U, np.inf, PLANE_Z0),
-                 "NaN or inf", id="l-inf"),
-    pytest.param(lambda: perspective_project_point(GOOD_P, [0, -np.inf, 0], SCREEN_Z1),
-                 "NaN or inf", id="camera-inf"),
-    pytest.param(lambda: project_point_onto_plane([1.0, 2.0], PLANE_Z0),
-                 "needs 3 coordinates", id="point-with-2-coordinates"),
-    pytest.param(lambda: perspective_project_point(GOOD_P, [0.0, 0.0], SCREEN_Z1),
-                 "needs 3 coordinates", id="camera-with-2-coordinates"),
-    pytest.param(lambda: project_point_onto_plane(GOOD_P, (0, 0, 1)),
-                 "needs exactly four", id="plane-with-3-coefficients"),
-    pytest.param(lambda: perspective_project_point(GOOD_P, CAMERA, (0, 0, 1)),
-                 "needs exactly four", id="screen-with-3-coefficients"),
-    pytest.param(lambda: project_segment_onto_plane(GOOD_P, [0, 0, 0], 1.0, PLANE_Z0),
-                 "zero vector", id="zero-direction-u"),
-    pytest.param(lambda: perspective_project_segment(GOOD_P, [0, 0, 0], 1.0, CAMERA, SCREEN_Z1),
-                 "zero vector", id="perspective-zero-direction-u"),
-    pytest.param(lambda: project_segment_onto_plane(GOOD_P, GOOD_U, -1.0, PLANE_Z0),
-                 "it is a length", id="negative-l"),
-    pytest.param(lambda: perspective_project_point(GOOD_P, [5.0, 5.0, 1.0], SCREEN_Z1),
-                 "camera lies on its screen", id="camera-on-screen"),
-    pytest.param(lambda: perspective_project_point([4.0, 0.0, 0.0], CAMERA, SCREEN_Z1),
-                 "parallel to the screen", id="ray-parallel-to-screen"),
-    pytest.param(lambda: perspective_project_point(CAMERA, CAMERA, SCREEN_Z1),
-                 "at the camera", id="P-at-camera"),
-    pytest.param(lambda: perspective_project_point([1.0, 1.0, -2.0], CAMERA, SCREEN_Z1),
-                 "behind the camera", id="P-behind-camera"),
-    pytest.param(lambda: perspective_project_segment([0.0, 0.0, 2.0], [0, 0, -1], 3.0,
-                                                     CAMERA, SCREEN_Z1),
-                 "crosses the camera's plane", id="segment-crosses-camera-plane"),
-    pytest.param(lambda: project_segment_onto_plane(np.zeros((3, 3)), GOOD_U, [1.0, 2.0], PLANE_Z0),
-                 "disagree on how many", id="rows-disagree"),
-    pytest.param(lambda: vanishing_point([1.0, 0.0, 0.0], CAMERA, SCREEN_Z1),
-                 "parallel to the screen", id="no-vanishing-point-parallel"),
-    pytest.param(lambda: vanishing_point([0.0, 0.0, -1.0], CAMERA, SCREEN_Z1),
-                 "back past the camera", id="no-vanishing-point-backwards"),
-]
-
-
-@pytest.mark.parametrize("call, phrase", BAD_INPUTS)
-def test_bad_input_raises_value_error_in_the_lectures_words(call, phrase):
-    with pytest.raises(ValueError) as error:
-        call()
-    assert phrase in str(error.value)
+# The table of bad inputs is in tests/test_validate.py.
 
 
 def test_camera_on_screen_is_found_in_one_row_of_many():

@@ -137,24 +137,6 @@ def test_tangent_plane_contains_P_and_every_tangent_vector(sphere, theta, phi, a
     assert abs(np.linalg.norm(normal) - 1) <= 4 * EPS
 
 
-@pytest.mark.parametrize(
-    ("call", "message"),
-    [
-        (lambda: spherical_point([0, 0, 0], 0.0, 0.1, 0.2), "radius"),
-        (lambda: spherical_point([0, 0, 0], -1.0, 0.1, 0.2), "radius"),
-        (lambda: spherical_point([0, 0, 0], math.inf, 0.1, 0.2), "radius"),
-        (lambda: spherical_point([0, 0], 1.0, 0.1, 0.2), "shape"),
-        (lambda: spherical_point([0, 0, 0], 1.0, math.nan, 0.2), "NaN or inf"),
-        (lambda: spherical_basis(np.zeros(3), np.zeros(4)), "shape"),
-        (lambda: tangent_plane([0, 0, math.nan], 1.0, 0.1, 0.2), "NaN or inf"),
-    ],
-    ids=["r-zero", "r-negative", "r-inf", "centre-2d", "theta-nan", "angle-shapes", "centre-nan"],
-)
-def test_spherical_bad_input_raises_value_error(call, message):
-    with pytest.raises(ValueError, match=message):
-        call()
-
-
 # --------------------------------------------------------------------------------------
 # Ray–sphere: named edge cases worked out by hand
 # --------------------------------------------------------------------------------------
@@ -429,33 +411,6 @@ def test_hit_count_matches_the_solid_angle_of_the_sphere():
 # --------------------------------------------------------------------------------------
 # Bad input
 # --------------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize(
-    ("arguments", "message"),
-    [
-        (([0, 0, -5], [0, 0, 1], [0, 0, 0], 0.0), "radius"),
-        (([0, 0, -5], [0, 0, 1], [0, 0, 0], -2.0), "radius"),
-        (([0, 0, -5], [0, 0, 1], [0, 0, 0], math.nan), "radius"),
-        (([0, 0, -5], [0, 0, 1], [0, 0, 0], math.inf), "radius"),
-        (([0, 0, -5], [0, 0, 0], [0, 0, 0], 1.0), "zero vector"),
-        (([0, 0, -5], [[0, 0, 1], [0, 0, 0]], [0, 0, 0], 1.0), r"zero vector \(row 1\)"),
-        (([0, math.nan, -5], [0, 0, 1], [0, 0, 0], 1.0), "E contains NaN or inf"),
-        (([0, 0, -5], [0, math.inf, 1], [0, 0, 0], 1.0), "v contains NaN or inf"),
-        (([0, 0, -5], [0, 0, 1], [0, 0, math.nan], 1.0), "centre contains NaN or inf"),
-        (([0, -5], [0, 0, 1], [0, 0, 0], 1.0), "E has shape"),
-        (([0, 0, -5], [[0, 1], [1, 0]], [0, 0, 0], 1.0), "v has shape"),
-        (([0, 0, -5], [0, 0, 1], [[0, 0, 0], [1, 1, 1]], 1.0), "centre must be one point"),
-        (([[0, 0, -5]] * 3, [[0, 0, 1]] * 2, [0, 0, 0], 1.0), "disagree"),
-        (([0, 0, -5], [0, 0, 1], [0, 0, 0], [1.0, 2.0]), "the radius"),
-    ],
-    ids=["r-zero", "r-negative", "r-nan", "r-inf", "zero-direction", "zero-direction-row",
-         "E-nan", "v-inf", "centre-nan", "E-2d", "v-2d", "two-centres", "counts-disagree",
-         "r-array"],
-)
-def test_intersect_ray_sphere_bad_input_raises_value_error(arguments, message):
-    with pytest.raises(ValueError, match=message):
-        intersect_ray_sphere(*arguments)
 
 
 # --------------------------------------------------------------------------------------

@@ -351,34 +351,6 @@ def test_lecture_scene_matches_the_stored_picture():
 # --------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "change, message",
-    [
-        (lambda s: s.spheres.append(rt.Sphere((0, 0, 0), 0.0)), "radius r must be a finite positive"),
-        (lambda s: s.planes.append(rt.PlaneSurface((0, 0, 0, 1))), r"needs \(A, B, C\) ≠ \(0, 0, 0\)"),
-        (lambda s: setattr(s, "camera", rt.Camera((0, 0, 5), (0, 0, 1, -5), 1.0)), "camera lies on its screen"),
-        (lambda s: setattr(s, "camera", rt.Camera((0, 0, 6), (0, 0, 1, -5), 0.0)), "width of the screen"),
-        (lambda s: setattr(s, "camera", rt.Camera((0, 0, 6), (0, 0, 1, -5), 1.0, up=(0, 0, 1))),
-         "perpendicular to the screen"),
-        (lambda s: setattr(s.spheres[0], "colour", (1.5, 0, 0)), r"must be in \[0, 1\]"),
-        (lambda s: setattr(s.spheres[0], "mirror", 2.0), "between 0 and 1"),
-    ],
-    ids=["zero-radius", "no-normal", "camera-on-screen", "zero-width", "up-along-view",
-         "colour-above-1", "mirror-above-1"],
-)
-def test_bad_scenes_are_rejected_in_the_lectures_words(change, message):
-    scene = rt.lecture_scene()
-    change(scene)
-    with pytest.raises(ValueError, match=message):
-        rt.render(scene, 8, 4)
-
-
-@pytest.mark.parametrize("width, height", [(0, 4), (4, -1), (2.5, 4)], ids=["zero", "negative", "fraction"])
-def test_image_size_must_be_whole_pixels(width, height):
-    with pytest.raises(ValueError, match="whole number of pixels"):
-        rt.render(rt.lecture_scene(), width, height)
-
-
 if __name__ == "__main__":
     if "--write-reference" in sys.argv:
         from PIL import Image

@@ -532,9 +532,7 @@ def plane_patch(plane: numeric.PlaneLike, center: ArrayLike | None = None,
     [2.0, 2.0, 2.0, 2.0]
     """
     plane = numeric.as_plane(plane)
-    size_value = float(size)
-    if not np.isfinite(size_value) or size_value <= 0:
-        raise ValueError(f"the size of a plane patch must be a positive number, got {size!r}")
+    size_value = validate.positive(size, "size", " (the side of the plane patch)")
     anchor = np.zeros(3) if center is None else one_point(center, "center")
     middle = numeric.project_point_onto_plane(anchor, plane)
     e1, e2 = in_plane_axes(plane.unit_normal)
