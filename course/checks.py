@@ -1,5 +1,7 @@
 """Self-checking exercises: each check says ✓ with a reason, or ✗ with what is wrong and a hint.
 
+Used in the exercise notebooks ``notebooks/exercises/{student,solutions}/01–05``.
+
 Every check takes the student's answer first and the exercise's given data after it,
 computes the expected answer with :mod:`course.numeric` or :mod:`course.symbolic`
 (one implementation of each formula), and returns a :class:`Feedback`, which a

@@ -1,5 +1,7 @@
 """Build the student and solution versions of the exercise notebooks from one source.
 
+Builds the exercise notebooks ``notebooks/exercises/{student,solutions}/01–05``.
+
 The lecturer writes each exercise set once, as ``exercises/source/NN_topic.ipynb``
 (no outputs needed), with solution markers; this module generates
 

@@ -1,5 +1,7 @@
 """Build the course page's files: interactive figures and HTML handouts.
 
+Used in notebook 08 (in the lecture hall) and by ``python -m course.export``.
+
 One command builds everything into a folder::
 
     .venv/bin/python -m course.export site/

@@ -1,5 +1,8 @@
 """Slider explorers: move P, tilt the plane, move the camera, aim the ray.
 
+Used in notebook 08 (in the lecture hall); the exported explorer scene is built by
+:mod:`course.export`.
+
 Each explorer is a 3D scene with ipywidgets sliders under it and a read-out of the
 lecture's numbers (a, t, b² − 4ac, the case) beside it. Moving a slider moves the
 existing actors (the points of their meshes are overwritten) and renders again; the

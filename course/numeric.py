@@ -1,5 +1,8 @@
 """NumPy evaluation of the lecture's formulas, vectorised, with input checks.
 
+Used in notebooks 00–07 (and by the exercise checks); see also :mod:`course.symbolic`
+(the derivations) and :mod:`course.figures` (the pictures) for each formula's other homes.
+
 The lecture's notation is kept: a point P = (x₀, y₀, z₀), a plane (or screen)
 A·x + B·y + C·z + D = 0 with normal n = (A, B, C), a direction û and a length l
 (so Q = P + l·û), a camera (x_c, y_c, z_c), an eye E, a ray direction v̂, a sphere
@@ -305,6 +308,10 @@ def perpendicular_ray(P: ArrayLike, plane: PlaneLike) -> tuple[Vector, NDArray[n
     a : float or (N,) float
         The distance from P to the plane, a ≥ 0.
 
+    See Also
+    --------
+    symbolic.point_onto_plane, figures.point_onto_plane; notebook 01
+
     Examples
     --------
     P lies 3 above the plane z = 0, so the ray points down and a = 3:
@@ -339,6 +346,10 @@ def project_point_onto_plane(P: ArrayLike, plane: PlaneLike) -> Point:
     Returns
     -------
     P1 : (3,) or (N, 3) float
+
+    See Also
+    --------
+    symbolic.point_onto_plane, figures.point_onto_plane; notebook 01
 
     Examples
     --------
@@ -398,6 +409,10 @@ def project_segment_onto_plane(P: ArrayLike, u: ArrayLike, l: ArrayLike, plane: 
     P1, Q1 : (3,) or (N, 3) float
     t : float or (N,) float
         The length of the projected segment P₁Q₁, 0 ≤ t ≤ l.
+
+    See Also
+    --------
+    symbolic.segment_onto_plane, figures.segment_onto_plane; notebook 02
     """
     plane = as_plane(plane)
     points = validate.points(P, "P")
@@ -527,6 +542,10 @@ def perspective_ray(P: ArrayLike, camera: ArrayLike, plane: PlaneLike):
     ValueError
         For a camera on its screen, P at the camera, a ray parallel to the screen or
         P behind the camera (a ≤ 0).
+
+    See Also
+    --------
+    symbolic.perspective_projection, figures.perspective; notebook 03
     """
     _, v, a, single = _perspective_rows(P, camera, plane)
     return _shape_back(v, single), _shape_back(a, single)
@@ -549,6 +568,10 @@ def perspective_project_point(P: ArrayLike, camera: ArrayLike, plane: PlaneLike)
     ------
     ValueError
         As :func:`perspective_ray`.
+
+    See Also
+    --------
+    symbolic.perspective_projection, figures.perspective; notebook 03
 
     Examples
     --------
@@ -593,6 +616,10 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
     ValueError
         As :func:`perspective_ray` for P or Q, and when the segment crosses the camera's
         plane (part of it is behind the camera, so t(l) is not the length of an image).
+
+    See Also
+    --------
+    symbolic.perspective_projection, figures.perspective; notebook 03
     """
     plane = as_plane(plane, "screen")
     points = validate.points(P, "P")
@@ -651,6 +678,10 @@ def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
         When û is parallel to the screen (parallel lines stay parallel in the image: no
         vanishing point), or when û points back past the camera (a long enough
         segment goes behind the camera).
+
+    See Also
+    --------
+    symbolic.perspective_projection, figures.perspective; notebook 03
     """
     plane = as_plane(plane, "screen")
     directions, single_u = validate.directions(u, "u")
@@ -697,6 +728,10 @@ def spherical_basis(theta: ArrayLike, phi: ArrayLike):
     -------
     u_r, u_theta, u_phi : (3,) or (..., 3) float
         One frame for scalar angles, else one per broadcast pair (θ, φ).
+
+    See Also
+    --------
+    symbolic.spherical_basis, figures.sphere_basis; notebook 04
     """
     thetas, phis = validate.angles(theta, phi)
     sin_t, cos_t = np.sin(thetas), np.cos(thetas)
@@ -723,6 +758,10 @@ def spherical_point(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLik
     -------
     P : (3,) or (..., 3) float
 
+    See Also
+    --------
+    symbolic.sphere_parametric, figures.sphere; notebook 04
+
     Examples
     --------
     The point satisfies the implicit form (x − h)² + (y − k)² + (z − l)² = r²:
@@ -745,6 +784,10 @@ def tangent_plane(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLike)
     Returns
     -------
     plane : Plane for scalar angles, else an (..., 4) float array of (A, B, C, D) rows
+
+    See Also
+    --------
+    symbolic.tangent_plane, figures.sphere_basis; notebook 04
     """
     centre_point, radius = validate.sphere(centre, r)
     u_r, _, _ = spherical_basis(theta, phi)

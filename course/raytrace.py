@@ -1,5 +1,7 @@
 """A small ray tracer built from the lecture's own formulas.
 
+Used in notebook 07 (ray tracing the lecture scene).
+
 The camera sits at E and looks through a screen A·x + B·y + C·z + D = 0, as in the
 perspective projection of the lecture: every pixel is a point P₁ on the screen, and
 the primary ray E + t·v̂ with v̂ = (P₁ − E)/|P₁ − E| goes through it. The ray meets

@@ -1,5 +1,8 @@
 """SymPy derivations of the lecture's formulas, in the lecture's letters.
 
+Used in notebooks 01–06; each derivation's numeric and drawn homes are named in its
+"See Also" (:mod:`course.numeric`, :mod:`course.figures`).
+
 Every derivation is a function that returns SymPy objects (nothing is derived at
 import time), so a notebook can display each step and a test can check it. Proofs
 are differences that simplify to exactly zero, never printed forms compared by eye.
@@ -118,7 +121,13 @@ class PointOntoPlane:
 
 @lru_cache(maxsize=None)
 def point_onto_plane() -> PointOntoPlane:
-    """Derive P₁, the orthogonal projection of P = (x₀, y₀, z₀) onto A·x + B·y + C·z + D = 0."""
+    """Derive P₁, the orthogonal projection of P = (x₀, y₀, z₀) onto A·x + B·y + C·z + D = 0.
+
+    See Also
+    --------
+    numeric.project_point_onto_plane, numeric.perpendicular_ray,
+    figures.point_onto_plane; notebook 01
+    """
     v = sp.Matrix([v_x, v_y, v_z])
     equation = sp.Eq(plane_equation(P + a * v), 0)
     (a_general,) = sp.solve(equation, a)
@@ -178,7 +187,12 @@ class SegmentOntoPlane:
 
 @lru_cache(maxsize=None)
 def segment_onto_plane() -> SegmentOntoPlane:
-    """Derive t(l) for the orthogonal projection of PQ, Q = P + l·û, onto the plane."""
+    """Derive t(l) for the orthogonal projection of PQ, Q = P + l·û, onto the plane.
+
+    See Also
+    --------
+    numeric.project_segment_onto_plane, figures.segment_onto_plane; notebook 02
+    """
     point = point_onto_plane()
     v_hat = point.v_hat
     Q = P + l * u
@@ -253,7 +267,13 @@ class PerspectiveProjection:
 
 @lru_cache(maxsize=None)
 def perspective_projection() -> PerspectiveProjection:
-    """Derive P₁, Q₁ and t(l) for the perspective projection of PQ, Q = P + l·û."""
+    """Derive P₁, Q₁ and t(l) for the perspective projection of PQ, Q = P + l·û.
+
+    See Also
+    --------
+    numeric.perspective_project_point, numeric.perspective_project_segment,
+    numeric.vanishing_point, figures.perspective; notebook 03
+    """
     v = sp.Matrix([v_x, v_y, v_z])
     w = sp.Matrix([w_x, w_y, w_z])
     p = P - camera
@@ -328,7 +348,12 @@ def _u_r() -> sp.Matrix:
 
 
 def sphere_parametric() -> sp.Matrix:
-    """(h, k, l) + r·û_r(θ, φ), the parametric form through spherical coordinates."""
+    """(h, k, l) + r·û_r(θ, φ), the parametric form through spherical coordinates.
+
+    See Also
+    --------
+    numeric.spherical_point, figures.sphere; notebook 04
+    """
     return sp.Matrix([h, k, l_centre]) + r * _u_r()
 
 
@@ -374,6 +399,10 @@ def spherical_basis(polar: sp.Symbol = theta, azimuth: sp.Symbol = phi) -> Spher
         Which symbol is the polar angle (from +z) and which the azimuth. The slide's
         convention is θ polar, φ azimuth; ``spherical_basis(phi, theta)`` swaps them,
         and the handedness check then fails: the basis turns left-handed.
+
+    See Also
+    --------
+    numeric.spherical_basis, figures.sphere_basis; notebook 04
     """
     radius = sp.Symbol("rho", positive=True)
     X = sp.Matrix([h, k, l_centre]) + radius * sp.Matrix(
@@ -406,6 +435,10 @@ def tangent_plane():
     tangent_check : Expr
         û_r · (a·û_θ + b·û_φ), simplified: exactly 0 for every a and b, so every
         such vector lies in the tangent plane.
+
+    See Also
+    --------
+    numeric.tangent_plane, figures.sphere_basis; notebook 04
     """
     basis = spherical_basis()
     point = sphere_parametric()
@@ -468,7 +501,12 @@ class RaySphere:
 
 @lru_cache(maxsize=None)
 def ray_sphere() -> RaySphere:
-    """Derive the lecture's quadratic a·t² + b·t + c = 0 and its discriminant cases."""
+    """Derive the lecture's quadratic a·t² + b·t + c = 0 and its discriminant cases.
+
+    See Also
+    --------
+    numeric.intersect_ray_sphere, figures.ray_sphere; notebook 05
+    """
     E = sp.Matrix([x_0, y_0, z_0])
     v = sp.Matrix([v_x, v_y, v_z])
     centre = sp.Matrix([h, k, l_centre])

@@ -1,5 +1,7 @@
 """The one home for the workbook's numerical tolerances.
 
+Its thresholds are shown in notebooks 05 (tangent rays) and 06 (precision).
+
 Every comparison with "zero" in :mod:`course.numeric` uses a field of :data:`TOL`,
 scaled by the size of the inputs it compares, so that the same test behaves the
 same whether the scene is measured in millimetres or in light years. Tests import

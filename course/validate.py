@@ -1,5 +1,8 @@
 """The one home of the workbook's input checks: NumPy only, public, used by every module.
 
+Every notebook meets it through :mod:`course.numeric` and :mod:`course.figures`; the
+traps shown as printed errors in notebooks 01, 03, 05 and 07 are its messages.
+
 Every public function of :mod:`course.numeric`, :mod:`course.figures`,
 :mod:`course.raytrace` and :mod:`course.interactive` checks its arguments here, so
 that bad input is answered the same way everywhere: a :class:`ValueError` (a

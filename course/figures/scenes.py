@@ -61,6 +61,11 @@ def point_onto_plane(P: ArrayLike, plane: numeric.PlaneLike,
         use ``'`` for ``′``): ``L`` (the point), ``L1`` (its foot P₁, from
         :func:`course.numeric.project_point_onto_plane`), ``"v " + L`` (the arrow v̂
         from :func:`course.numeric.perpendicular_ray`) and ``"ray " + L`` (P to P₁).
+
+    See Also
+    --------
+    symbolic.point_onto_plane, numeric.project_point_onto_plane,
+    numeric.perpendicular_ray; notebook 01
     """
     checked = numeric.as_plane(plane)
     points = many_points(P, "P")
@@ -121,6 +126,10 @@ def segment_onto_plane(P: ArrayLike, u: ArrayLike, l: float,
         Items ``"plane"``, ``"P"``, ``"Q"``, ``"PQ"`` (label l), ``"u"`` (the arrow û at
         P), ``"ray P"``, ``"ray Q"`` (the perpendicular rays v̂), ``"P1"``, ``"Q1"`` (from
         :func:`course.numeric.project_segment_onto_plane`) and ``"P1Q1"`` (label t).
+
+    See Also
+    --------
+    symbolic.segment_onto_plane, numeric.project_segment_onto_plane; notebook 02
     """
     checked = numeric.as_plane(plane)
     start = one_point(P, "P")
@@ -183,6 +192,11 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
         (from the camera through P and P₁) and ``"v"``; with a segment also ``"Q"``,
         ``"Q1"``, ``"ray Q"``, ``"w"``, ``"PQ"`` (label l) and ``"P1Q1"`` (label t), from
         :func:`course.numeric.perspective_project_segment`.
+
+    See Also
+    --------
+    symbolic.perspective_projection, numeric.perspective_project_point,
+    numeric.perspective_project_segment; notebook 03
     """
     screen = numeric.as_plane(plane, "screen")
     start = one_point(P, "P")
@@ -304,6 +318,10 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
         Items ``"camera"``, ``"screen"``, ``"sphere i"``, ``"plane i"``, and per ray i
         ``"ray i"``, ``"pixel i"`` (where it crosses the screen, from
         :func:`course.numeric.perspective_project_point`) and ``"hit i"`` if it hits.
+
+    See Also
+    --------
+    numeric.perspective_project_point, raytrace.primary_rays; notebook 07
     """
     screen = numeric.as_plane(plane, "screen")
     eye = one_point(camera, "camera")
@@ -398,6 +416,11 @@ def sphere(centre: ArrayLike, r: float) -> CourseFigure:
         and ``"radius"`` (from the centre to a point of the equator, from
         :func:`course.numeric.spherical_point`, chosen to point to the right in the
         picture so that r shows at full length).
+
+    See Also
+    --------
+    symbolic.sphere_implicit, symbolic.sphere_parametric, numeric.spherical_point;
+    notebook 04
     """
     centre_point, radius = validate.sphere(centre, r)
     figure = new_figure(2.0 * radius)
@@ -438,6 +461,11 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
         :func:`course.numeric.spherical_basis`), ``"tangent plane"`` (a patch of
         :func:`course.numeric.tangent_plane`), and with the angles ``"theta"`` and
         ``"phi"`` (arcs, as curves).
+
+    See Also
+    --------
+    symbolic.spherical_basis, symbolic.tangent_plane, numeric.spherical_basis,
+    numeric.tangent_plane; notebook 04
     """
     centre_point, radius = validate.sphere(centre, r)
     theta_value = _angle(theta, "θ")
@@ -527,6 +555,10 @@ def ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> Cours
         Items ``"E"``, ``"sphere"``, and per ray (suffix ``a``, ``b``, ... when there are
         several) ``"ray"``, ``"P1"`` and ``"P2"`` (a tangent ray: ``"P1"`` only). A hit
         the eye does not see has role ``"unseen"``.
+
+    See Also
+    --------
+    symbolic.ray_sphere, numeric.intersect_ray_sphere; notebook 05
     """
     eye = one_point(E, "E")
     centre_point, radius = validate.sphere(centre, r)
