@@ -171,8 +171,11 @@ _LENGTH = (" (it is a length)", "to go the other way, reverse the direction inst
 
 
 def _scene_scale(*arrays: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Per row, the largest absolute coordinate involved, at least 1: the size of the scene."""
-    scale = np.ones(len(arrays[0]))
+    """Per row, the largest absolute coordinate involved: the size of the scene.
+
+    No floor: a scene 10⁻¹⁰⁰ across is judged against its own size, like one 1 across.
+    """
+    scale = np.zeros(len(arrays[0]))
     for array in arrays:
         if array.ndim == 2:
             scale = np.maximum(scale, np.max(np.abs(array), axis=1))
@@ -442,6 +445,7 @@ def _check_camera(cameras: NDArray[np.float64], plane: Plane, single: bool) -> N
     """Reject a camera on its screen; return h = −(n·camera + D), which is never 0."""
     normal = plane.normal
     h = -(cameras @ normal + plane.D)
+    # h is rounded relative to the camera's coordinates and to D: that is the scale.
     scale = _scene_scale(cameras, np.full(len(cameras), plane.D / np.linalg.norm(normal)))
     on_screen = np.abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale
     if np.any(on_screen):

@@ -500,11 +500,17 @@ def test_camera_on_screen_is_found_in_one_row_of_many():
 
 @pytest.mark.parametrize("factor, accepted", [(0.5, False), (1e3, True)], ids=["inside", "outside"])
 def test_camera_on_screen_threshold_is_TOL_on_plane(factor, accepted):
-    """A camera counts as on its screen when closer than TOL.on_plane × the scene size (1 here)."""
+    """A camera counts as on its screen when closer than TOL.on_plane × the scene size.
+
+    The size is that of the camera and the screen (1 here: the camera is at x = 1);
+    P₁ = camera + d·(P − camera) for the screen z = d and P at depth 1.
+    """
     distance = factor * TOL.on_plane
-    call = lambda: perspective_project_point([0.5, 0.5, 1.0], CAMERA, (0.0, 0.0, 1.0, -distance))
+    camera = [1.0, 0.0, 0.0]
+    call = lambda: perspective_project_point([0.5, 0.5, 1.0], camera, (0.0, 0.0, 1.0, -distance))
     if accepted:
-        np.testing.assert_allclose(call(), [0.5 * distance, 0.5 * distance, distance], rtol=EXACT_RTOL)
+        np.testing.assert_allclose(call(), [1.0 - 0.5 * distance, 0.5 * distance, distance],
+                                   rtol=EXACT_RTOL)
     else:
         with pytest.raises(ValueError, match="camera lies on its screen"):
             call()
