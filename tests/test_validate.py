@@ -400,7 +400,13 @@ def test_ray_tracer_entry_points_refuse_bad_sizes_and_cameras(call, word):
     (lambda: figures.use_backend(3), "backend"),
     (lambda: figures.new_figure("x"), "scale"),
     (lambda: figures.point_onto_plane(np.zeros((0, 3)), (0, 0, 1, 0)), "P"),
-], ids=["interactive-backend-number", "use-backend-number", "new-figure-string", "no-points"])
+    (lambda: figures.point_onto_plane([0, 0, 1], (0, 0, 1, 0), labels="P"), "labels"),
+    (lambda: figures.point_onto_plane([[0, 0, 1], [1, 0, 1]], (0, 0, 1, 0), labels=["A", "A"]),
+     "labels"),
+    (lambda: figures.point_onto_plane([[0, 0, 1], [1, 0, 1]], (0, 0, 1, 0), labels=["A", None]),
+     "labels"),
+], ids=["interactive-backend-number", "use-backend-number", "new-figure-string", "no-points",
+        "labels-a-string", "labels-twice", "labels-None"])
 def test_figures_and_explorers_refuse_wrong_kinds(call, word):
     assert_refused(call, word)
 

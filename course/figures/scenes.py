@@ -73,9 +73,16 @@ def point_onto_plane(P: ArrayLike, plane: numeric.PlaneLike,
     v, a = numeric.perpendicular_ray(points, checked)
     v = np.atleast_2d(v)
     a = np.atleast_1d(a)
+    if isinstance(labels, str):
+        raise ValueError(f"labels must be a list of texts, one per point, not the text {labels!r}")
     texts = list(labels) if labels is not None else default_labels(len(points))
     if len(texts) != len(points):
         raise ValueError(f"there are {len(points)} points P but {len(texts)} labels")
+    if not all(isinstance(text, str) and text for text in texts):
+        raise ValueError(f"labels must be non-empty texts, not {texts!r}")
+    names = [item_name(text) for text in texts]
+    if len(set(names + [name + "1" for name in names])) != 2 * len(names):
+        raise ValueError(f"labels must name the points and their feet apart, got {texts!r}")
 
     scale = scene_size(np.concatenate([points, feet]))
     unit_normal = checked.unit_normal
