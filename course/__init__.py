@@ -5,10 +5,17 @@ Modules
 symbolic
     SymPy derivations of the lecture's formulas (the ray parameters a and b, t(l),
     the ray–sphere quadratic and its discriminant cases).
+validate
+    The input checks every module uses (NumPy only): points, directions, planes,
+    spheres, angles, scalars, colours, fractions, image sizes.
 numeric
     NumPy evaluation of the same formulas, vectorised, with input checks.
 figures
-    PyVista scenes of planes, rays, cameras and spheres.
+    PyVista scenes of planes, rays, cameras and spheres (a package: style, labels,
+    primitives, scenes).
+raytrace, precision, interactive, export
+    The ray tracer (notebook 07), the precision study (06), the slider explorers and
+    the course page (08).
 tolerances
     The one home for numerical tolerances.
 checks
