@@ -268,7 +268,9 @@ PUBLIC_FUNCTIONS = {
 #: Inputs a function documents as valid although they are bad for their kind elsewhere.
 DOCUMENTED = {("figures.perspective", "u", "None"),  # u or l None draws P alone
               ("figures.perspective", "l", "None"),
-              ("figures.plane_patch", "center", "None")}  # centre None: nearest the origin
+              ("figures.plane_patch", "center", "None"),
+              ("figures.add_arrow", "length", "None"),  # length None: |direction|
+              ("figures.add_plane", "size", "None")}  # size None: twice the figure's scale  # centre None: nearest the origin
 
 
 def _battery():
@@ -302,6 +304,48 @@ def pv_plotter_type():
     import pyvista as pv
 
     return pv.Plotter
+
+
+#: The building blocks draw into a figure: function, valid arguments, kinds as above.
+BUILDING_BLOCKS = {
+    "add_point": (figures.add_point, dict(X=P0, label="P"), dict(X=("point", "P"))),
+    "add_arrow": (figures.add_arrow, dict(start=P0, direction=U0, label="u", length=1.0),
+                  dict(start=("point", "start"), direction=("direction", "direction"),
+                       length=("positive", "length"))),
+    "add_segment": (figures.add_segment, dict(A=P0, B=CAMERA0, label="l"),
+                    dict(A=("point", "A"), B=("point", "B"))),
+    "add_ray": (figures.add_ray, dict(origin=P0, direction=U0, length=1.0, label="v"),
+                dict(origin=("point", "origin"), direction=("direction", "direction"),
+                     length=("positive", "length"))),
+    "add_plane": (figures.add_plane, dict(plane=PLANE0, size=2.0),
+                  dict(plane=("plane", "plane"), size=("positive", "size"))),
+    "add_camera": (figures.add_camera, dict(camera=CAMERA0, screen_plane=SCREEN0),
+                   dict(camera=("point", "camera"), screen_plane=("plane", "screen"))),
+}
+
+
+def _block_battery():
+    for block_name, (function, valid, arguments) in BUILDING_BLOCKS.items():
+        for argument, (kind, word) in arguments.items():
+            for bad_name, bad_value in KINDS[kind].items():
+                if (f"figures.{block_name}", argument, bad_name) in DOCUMENTED:
+                    continue
+                yield pytest.param(function, valid, argument, bad_value, word,
+                                   id=f"figures.{block_name}-{argument}-{bad_name}")
+
+
+@pytest.fixture(scope="module")
+def empty_figure():
+    figure = figures.new_figure(4.0)
+    yield figure
+    figure.close()
+
+
+@pytest.mark.parametrize("function, valid, argument, bad_value, word", list(_block_battery()))
+def test_every_building_block_refuses_bad_input_naming_the_argument(empty_figure, function, valid,
+                                                                     argument, bad_value, word):
+    arguments = dict(valid, **{argument: bad_value})
+    assert_refused(lambda: function(empty_figure, **arguments), word)
 
 
 # The scene of the ray tracer: every field of every dataclass, every class of bad input.

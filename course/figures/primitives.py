@@ -620,18 +620,14 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
     point at a small angle apart.
     """
     origin = one_point(start, "start")
-    along = np.asarray(direction, dtype=float)
+    along = validate.point(direction, "direction", what="a direction")
     unit = one_direction(along, "direction")
-    arrow_length = float(np.linalg.norm(along)) if length is None else float(length)
-    if not np.isfinite(arrow_length) or arrow_length <= 0:
-        raise ValueError(f"an arrow needs a positive length, got {arrow_length!r}")
+    arrow_length = (validate.positive(float(np.linalg.norm(along)), "|direction|") if length is None
+                    else validate.positive(length, "length", " (of the arrow)"))
     # Short arrows get thinner too, so that their heads stay in proportion.
     thickness = min(figure.point_radius, 0.12 * arrow_length)
     if radius is not None:
-        wanted = float(radius)
-        if not np.isfinite(wanted) or wanted <= 0:
-            raise ValueError(f"an arrow needs a positive radius, got {radius!r}")
-        thickness = min(thickness, wanted)
+        thickness = min(thickness, validate.positive(radius, "radius", " (of the arrow)"))
     tip_length = min(3.0 * thickness / arrow_length, 0.45)
     mesh = pv.Arrow(start=origin, direction=unit, scale=arrow_length,
                     tip_length=tip_length, tip_radius=0.9 * thickness / arrow_length,
@@ -662,9 +658,8 @@ def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | N
     arrow drawn along the segment) and ``label_gap`` keeps it that far (in world
     units) off the segment.
     """
-    if not 0.0 <= float(label_at) <= 1.0:
-        raise ValueError(f"label_at is a fraction of the segment AB, from 0 to 1, "
-                         f"not {label_at!r}")
+    label_at = validate.fraction(label_at, "label_at")  # a fraction of the segment AB
+    label_gap = validate.non_negative(label_gap, "label_gap", " (a distance)")
     start = one_point(A, "A")
     end = one_point(B, "B")
     if dashed:
@@ -694,9 +689,7 @@ def add_ray(figure: CourseFigure, origin: ArrayLike, direction: ArrayLike, lengt
     """
     start = one_point(origin, "origin")
     unit = one_direction(direction, "direction")
-    ray_length = float(length)
-    if not np.isfinite(ray_length) or ray_length <= 0:
-        raise ValueError(f"a ray needs a positive length, got {length!r}")
+    ray_length = validate.positive(length, "length", " (of the ray)")
     end = start + ray_length * unit
     colour = color or PALETTE[role]
     line = pv.Line(start, end)
@@ -815,10 +808,7 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
     looking = unit_vector(foot - position)
     size = min(3.5 * figure.point_radius, 0.3 * float(np.linalg.norm(foot - position)))
     if glyph_size is not None:
-        size = float(glyph_size)
-        if not np.isfinite(size) or size <= 0:
-            raise ValueError(f"the camera's glyph_size must be a positive length, "
-                             f"got {glyph_size!r}")
+        size = validate.positive(glyph_size, "glyph_size", " (the length of the camera's glyph)")
     pyramid = pv.Cone(center=position + 0.5 * size * looking, direction=-looking, height=size,
                       radius=0.6 * size, resolution=4)
     figure.add_mesh(pyramid, color=PALETTE.camera, smooth_shading=False)

@@ -374,10 +374,8 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
     if miss_length is None:
         missed = 1.15 * float(np.max(np.linalg.norm(everything - eye, axis=1)))
     else:
-        missed = float(miss_length)
-        if not np.isfinite(missed) or missed <= 0:
-            raise ValueError(f"miss_length is the length of a ray that hits nothing: it must be "
-                             f"a positive number, got {miss_length!r}")
+        missed = validate.positive(miss_length, "miss_length",
+                                   " (the length of a ray that hits nothing)")
     # Pixel dots a third of the way to their nearest neighbour at most, so that the
     # pixels of a small screen stay apart.
     pixel_radius = 0.5 * figure.point_radius
