@@ -207,8 +207,10 @@ def segment_onto_plane() -> SegmentOntoPlane:
 class PerspectiveProjection:
     """Project P and PQ from the camera onto the screen A·x + B·y + C·z + D = 0.
 
-    With p = P − camera, s = n·p (how far P is in front of the camera, times |n|),
-    m = n·û and h = −(n·camera + D):
+    The workbook's own helper letters (not the lecture's; ``h`` is the sphere centre's x
+    elsewhere) are p = P − camera, s = n·p (how far P is in front of the camera, times
+    |n|), μ = n·û and d_s = −(n·camera + D) (how far the screen is in front of the
+    camera, times |n|):
 
     Attributes
     ----------
@@ -217,22 +219,39 @@ class PerspectiveProjection:
     equation_a, equation_b : Equality
         A(x_c + a·v_x) + … + D = 0 and A(x_c + b·w_x) + … + D = 0.
     a, b : Expr
-        Their solutions, a = h·|p|/s and b likewise for Q.
+        Their solutions as derived, which simplify to a = d_s·|p|/s and b likewise for Q.
     P1, Q1 : Matrix
-        camera + a·v̂ = camera + (h/s)·p and camera + b·ŵ.
+        camera + a·v̂ = camera + (d_s/s)·p and camera + b·ŵ.
     t_squared : Expr
         |Q₁ − P₁|² as derived.
     t : Expr
-        The closed form |h|·l·|s·û − m·p| / (|s|·|s + l·m|): not linear in l unless m = 0.
+        The closed form |d_s|·l·|s·û − μ·p| / (|s|·|s + l·μ|): not linear in l unless μ = 0.
     proof : Matrix
-        The numerators of (Q₁ − P₁) − h·l·(s·û − m·p)/(s·(s + l·m)) over one
+        The numerators of (Q₁ − P₁) − d_s·l·(s·û − μ·p)/(s·(s + l·μ)) over one
         denominator, expanded: exactly the zero vector, so t = |Q₁ − P₁| is the closed form.
     t_limit : Expr
-        lim t(l) for l → ∞ (when m·s > 0): the distance from P₁ to the vanishing point.
+        lim t(l) for l → ∞, derived from ``t`` under ``limit_condition`` (μ·s > 0, the
+        segment recedes from the camera): |d_s|·|s·û − μ·p| / (s·μ), the distance from
+        P₁ to the vanishing point. For μ·s < 0 there is no such limit: t grows without
+        bound as l → −s/μ (``blow_up_length``), where Q reaches the camera's plane.
     vanishing_point : Matrix
-        camera + (h/m)·û, where every line along û runs to on the screen.
+        camera + (d_s/μ)·û, where every line along û runs to on the screen.
     second_derivative : Expr
-        d²t/dl², zero for every l only when m = 0 (û parallel to the screen).
+        d²t/dl² of ``t_in_front``: −2·|d_s|·|s·û − μ·p|·μ / (s + l·μ)³. Its sign is
+        −sign(μ·s): t is concave for a receding segment (μ·s > 0), convex for an
+        approaching one (μ·s < 0), and it is zero for every l only when μ = 0.
+    p, s, mu, screen_depth : Matrix, Expr, Expr, Expr
+        The helpers p = P − camera, s = n·p, μ = n·û and d_s = −(n·camera + D).
+    in_front_condition : Relational
+        s·(s + l·μ) > 0: P and Q on the same side of the camera's plane, so the whole
+        segment is in front of the camera (the explicit assumption behind ``t_in_front``).
+    t_in_front : Expr
+        ``t`` with |s|·|s + l·μ| replaced by s·(s + l·μ), exact under ``in_front_condition``.
+    limit_condition : Relational
+        μ·s > 0, the condition under which ``t_limit`` is the limit of t.
+    blow_up_length : Expr
+        −s/μ: for μ·s < 0 (an approaching segment) Q reaches the camera's plane there and
+        t → ∞.
     """
 
     v_hat: sp.Matrix
@@ -249,6 +268,14 @@ class PerspectiveProjection:
     t_limit: sp.Expr
     vanishing_point: sp.Matrix
     second_derivative: sp.Expr
+    p: sp.Matrix
+    s: sp.Expr
+    mu: sp.Expr
+    screen_depth: sp.Expr
+    in_front_condition: sp.Rel
+    t_in_front: sp.Expr
+    limit_condition: sp.Rel
+    blow_up_length: sp.Expr
 
 
 @lru_cache(maxsize=None)
@@ -268,7 +295,7 @@ def perspective_projection() -> PerspectiveProjection:
     a_solution = a_general.subs(dict(zip((v_x, v_y, v_z), v_hat)))
     b_solution = b_general.subs(dict(zip((w_x, w_y, w_z), w_hat)))
     # Write |p| and |q| as positive symbols while multiplying out a·v̂ and b·ŵ: the
-    # lengths cancel (a·v̂ = h·p/s), which keeps P₁ and Q₁ rational and SymPy fast.
+    # lengths cancel (a·v̂ = d_s·p/s), which keeps P₁ and Q₁ rational and SymPy fast.
     p_length, q_length = sp.symbols("|p| |q|", positive=True)
     a_times_v = (a_general.subs(dict(zip((v_x, v_y, v_z), p / p_length))) * p / p_length)
     b_times_w = (b_general.subs(dict(zip((w_x, w_y, w_z), q / q_length))) * q / q_length)
@@ -277,30 +304,35 @@ def perspective_projection() -> PerspectiveProjection:
     difference = Q1 - P1
     t_squared = difference.dot(difference)
 
-    h_value = -(n.dot(camera) + D)
+    screen_depth = -(n.dot(camera) + D)
     s = n.dot(p)
-    m = n.dot(u)
-    image_direction = s * u - m * p
-    t_closed = sp.Abs(h_value) * l * norm(image_direction) / (sp.Abs(s) * sp.Abs(s + l * m))
-    # Q₁ − P₁ = h·l·(s·û − m·p) / (s·(s + l·m)) as vectors, hence t = |Q₁ − P₁| above.
+    mu = n.dot(u)
+    image_direction = s * u - mu * p
+    t_closed = (sp.Abs(screen_depth) * l * norm(image_direction)
+                / (sp.Abs(s) * sp.Abs(s + l * mu)))
+    # Q₁ − P₁ = d_s·l·(s·û − μ·p) / (s·(s + l·μ)) as vectors, hence t = |Q₁ − P₁| above.
     # Over one denominator the difference is a polynomial identity in its numerator,
     # which expanding proves much faster than cancelling the rational function.
-    proof = (difference - h_value * l * image_direction / (s * (s + l * m))).applyfunc(
+    proof = (difference - screen_depth * l * image_direction / (s * (s + l * mu))).applyfunc(
         lambda component: sp.expand(sp.numer(sp.together(component))))
 
-    # For m·s > 0 the image grows towards a finite limit; write t without |·| there.
-    s_sym, m_sym, h_sym, K = sp.symbols("s m h K", positive=True)
-    t_positive = K * l / (s_sym + l * m_sym)
-    t_limit_positive = sp.limit(t_positive, l, sp.oo)
-    t_limit = t_limit_positive.subs({K: sp.Abs(h_value) * norm(image_direction) / sp.Abs(s),
-                                     m_sym: sp.Abs(m)})
-    vanishing = camera + (h_value / m) * u
-    second_derivative = sp.simplify(sp.diff(t_positive, l, 2))
-    second_derivative = second_derivative.subs({K: sp.Abs(h_value) * norm(image_direction) / sp.Abs(s),
-                                                s_sym: sp.Abs(s), m_sym: sp.Abs(m)})
+    # The explicit assumption: P and Q on the same side of the camera's plane. Then
+    # s and s + l·μ have one sign, and |s|·|s + l·μ| = s·(s + l·μ) exactly; t is smooth
+    # in l there, so it can be differentiated and its limit taken without |·|.
+    in_front_condition = sp.StrictGreaterThan(s * (s + l * mu), 0)
+    t_in_front = t_closed.xreplace({sp.Abs(s): s, sp.Abs(s + l * mu): s + l * mu})
+    second_derivative = sp.factor(sp.together(sp.diff(t_in_front, l, 2)))
+    # l → ∞ stays in front of the camera only when μ·s > 0 (s + l·μ never changes sign).
+    # Put l = 1/ε and let ε → 0: the rational part has no other l in it.
+    epsilon = sp.Dummy("epsilon", positive=True)
+    t_limit = sp.factor(sp.together(t_in_front.subs(l, 1 / epsilon))).subs(epsilon, 0)
+    limit_condition = sp.StrictGreaterThan(mu * s, 0)
+    (blow_up_length,) = sp.solve(s + l * mu, l)
+    vanishing = camera + (screen_depth / mu) * u
     return PerspectiveProjection(v_hat, w_hat, equation_a, equation_b, a_solution, b_solution,
                                  P1, Q1, t_squared, t_closed, proof, t_limit, vanishing,
-                                 second_derivative)
+                                 second_derivative, p, s, mu, screen_depth, in_front_condition,
+                                 t_in_front, limit_condition, blow_up_length)
 
 
 # --------------------------------------------------------------------------------------

@@ -280,3 +280,76 @@ def test_importing_symbolic_derives_nothing():
             "(s.point_onto_plane, s.segment_onto_plane, s.perspective_projection)))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "0"
+
+
+# --------------------------------------------------------------------------------------
+# Receding and approaching segments: t_limit and second_derivative for both signs of μ·s
+# --------------------------------------------------------------------------------------
+
+# Camera at the origin, screen z = 2 (A, B, C, D) = (0, 0, 1, −2). By similar triangles
+# (worked by hand, independent of course.symbolic) a point X in front of the camera images
+# at 2·X / X_z, so t(l) = |2·Q/Q_z − 2·P/P_z| with Q = P + l·û.
+HAND_SCREEN = {x_c: 0, y_c: 0, z_c: 0, A: 0, B: 0, C: 1, D: -2}
+RECEDING = {x_0: 2, y_0: -1, z_0: 3, u_x: 0, u_y: R(3, 5), u_z: R(4, 5)}     # μ·s = 12/5 > 0
+APPROACHING = {x_0: 2, y_0: -1, z_0: 6, u_x: 0, u_y: R(3, 5), u_z: R(-4, 5)}  # μ·s = −24/5 < 0
+
+
+def hand_t(scene: dict) -> sp.Expr:
+    """t(l) from the similar-triangles image 2·X/X_z, for the camera at 0 and screen z = 2."""
+    P_ = sp.Matrix([scene[x_0], scene[y_0], scene[z_0]])
+    Q_ = P_ + l * sp.Matrix([scene[u_x], scene[u_y], scene[u_z]])
+    image = 2 * Q_ / Q_[2] - 2 * P_ / P_[2]
+    return sp.sqrt(sp.simplify(image.dot(image)))
+
+
+@pytest.mark.parametrize("scene, lengths", [(RECEDING, (R(1, 2), R(3), R(40))),
+                                            (APPROACHING, (R(1), R(7), R(37, 5)))],
+                         ids=["receding", "approaching"])
+def test_second_derivative_matches_a_hand_worked_t_for_both_signs(perspective, scene, lengths):
+    full = {**HAND_SCREEN, **scene}
+    expected_t = hand_t(scene)
+    for length in lengths:
+        expected = sp.diff(expected_t, l, 2).subs(l, length)
+        derived = perspective.second_derivative.subs(full).subs(l, length)
+        assert sp.simplify(derived - expected) == 0
+
+
+def test_approaching_segment_matches_the_issues_hand_worked_numbers(perspective):
+    """P = (2, −1, 6), û = (0, .6, −.8): t = √65·l/(3(15 − 2l)), t'' (1) = +20√65/2197."""
+    full = {**HAND_SCREEN, **APPROACHING}
+    t_of_l = sp.sqrt(65) * l / (3 * (15 - 2 * l))
+    for length in (R(0), R(1), R(7), R(37, 5)):
+        assert sp.simplify(perspective.t.subs(full).subs(l, length) - t_of_l.subs(l, length)) == 0
+    assert sp.simplify(perspective.second_derivative.subs(full).subs(l, 1)
+                       - 20 * sp.sqrt(65) / 2197) == 0
+    # Convex, and unbounded where Q reaches the camera's plane z = 0 (l = 7.5).
+    assert perspective.second_derivative.subs(full).subs(l, 1) > 0
+    assert perspective.blow_up_length.subs(full) == R(15, 2)
+    assert sp.limit(perspective.t.subs(full), l, R(15, 2), dir="-") == sp.oo
+    assert perspective.limit_condition.subs(full) == sp.false
+
+
+def test_receding_segment_is_concave_and_t_limit_is_its_limit(perspective):
+    full = {**HAND_SCREEN, **RECEDING}
+    expected_t = hand_t(RECEDING)
+    assert perspective.limit_condition.subs(full) == sp.true
+    assert perspective.second_derivative.subs(full).subs(l, 1) < 0
+    assert sp.simplify(perspective.t_limit.subs(full) - sp.limit(expected_t, l, sp.oo)) == 0
+
+
+@pytest.mark.parametrize("flip", [1, -1], ids=["n", "minus-n"])
+def test_t_in_front_is_t_under_the_in_front_condition(perspective, flip):
+    """Flipping n flips s, μ and d_s; t and the condition s·(s + l·μ) > 0 do not change."""
+    full = {**HAND_SCREEN, **APPROACHING, C: flip, D: -2 * flip}
+    for length in (R(0), R(3), R(7)):
+        assert perspective.in_front_condition.subs(full).subs(l, length) == sp.true
+        assert sp.simplify((perspective.t_in_front - perspective.t).subs(full).subs(l, length)) == 0
+    # Past the camera's plane the condition fails: there t_in_front is not a length.
+    assert perspective.in_front_condition.subs(full).subs(l, 8) == sp.false
+
+
+def test_perspective_helpers_are_the_compact_forms_of_a_and_P1(perspective):
+    """a = d_s·|p|/s and P₁ = camera + (d_s/s)·p, as the docstring states."""
+    compact_a = perspective.screen_depth * sym.norm(perspective.p) / perspective.s
+    assert sp.simplify(perspective.a - compact_a) == 0
+    assert zero(perspective.P1 - (sym.camera + perspective.screen_depth / perspective.s * perspective.p))
