@@ -1,6 +1,6 @@
 """Give the lecture notebooks slide metadata, so that they present as slides (RISE).
 
-With jupyterlab-rise, Alt + R (or View → Render as slides) presents the open notebook.
+With jupyterlab-rise, Alt + R (or View → Render as Reveal Slideshow) presents the open notebook.
 Which cell starts a slide is cell metadata (``metadata.slideshow.slide_type``); this
 script sets it from the notebook's structure, so nobody keeps it by hand:
 
@@ -12,7 +12,9 @@ script sets it from the notebook's structure, so nobody keeps it by hand:
   can say what it will show before running it;
 * prose after a code cell (what the result means) is a fragment too.
 
-Cells a person marked ``skip`` or ``notes`` keep that mark. The notebooks also get
+Cells a person marked ``skip``, ``notes`` or ``subslide`` keep that mark: a hand-set
+``subslide`` splits a section that is too tall for a 1280×720 screen (tests/
+test_browser_slides.py measures every slide there). The notebooks also get
 ``metadata.rise`` with scrolling on, because a section with a figure is taller than
 a screen. Outputs are not touched.
 
@@ -33,7 +35,7 @@ import nbformat
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Slide types a person may set by hand and this script leaves alone.
-KEPT_BY_HAND = ("skip", "notes")
+KEPT_BY_HAND = ("skip", "notes", "subslide")
 #: RISE options stored in the notebook's metadata.
 RISE_SETTINGS = {"scroll": True, "transition": "none", "start_slideshow_at": "beginning"}
 

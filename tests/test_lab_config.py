@@ -1,0 +1,57 @@
+"""The workbook's JupyterLab set-up (jupyter-config/): the start page and no news pop-up.
+
+``make lab`` puts jupyter-config/ on JUPYTER_CONFIG_PATH. These tests read the files as
+Jupyter does (the config file is run with a ``get_config`` that returns a traitlets
+Config) and check what they promise; the browser tests start the server itself.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import runpy
+from pathlib import Path
+
+import nbformat
+from traitlets.config import Config
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG_DIR = ROOT / "jupyter-config"
+
+
+def _lab_config() -> Config:
+    config = Config()
+    runpy.run_path(str(CONFIG_DIR / "jupyter_server_config.py"),
+                   init_globals={"get_config": lambda: config})
+    return config
+
+
+def test_lab_opens_on_the_start_page_which_exists():
+    url = _lab_config().LabApp.default_url
+    assert url.startswith("/lab/tree/")
+    # The server's root is notebooks/ (make lab passes --notebook-dir=notebooks).
+    start_page = ROOT / "notebooks" / url.removeprefix("/lab/tree/")
+    assert start_page.is_file()
+    notebook = nbformat.read(start_page, as_version=4)
+    text = "\n".join(cell.source for cell in notebook.cells)
+    for audience in ("For students", "For lecturers"):
+        assert audience in text
+
+
+def test_start_page_links_every_lecture_notebook_and_each_link_exists():
+    notebook = nbformat.read(ROOT / "notebooks" / "index.ipynb", as_version=4)
+    text = "\n".join(cell.source for cell in notebook.cells)
+    for lecture in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        assert f"]({lecture.name})" in text, f"the start page does not link {lecture.name}"
+    for target in re.findall(r"\]\(([^)#]+\.ipynb)\)", text):
+        assert (ROOT / "notebooks" / target).is_file(), f"broken link to {target}"
+
+
+def test_settings_overrides_turn_the_news_off():
+    settings_dir = Path(_lab_config().LabApp.app_settings_dir)
+    assert settings_dir.resolve() == (CONFIG_DIR / "lab" / "settings").resolve()
+    overrides = json.loads((settings_dir / "overrides.json").read_text(encoding="utf-8"))
+    notification = overrides["@jupyterlab/apputils-extension:notification"]
+    # JupyterLab's schema: "true" (fetch), "false" (never, and never ask), "none" (ask).
+    assert notification["fetchNews"] == "false"
+    assert notification["checkForUpdates"] is False
