@@ -6,8 +6,8 @@ what *View → Render as Reveal Slideshow* shows) in headless Chromium with a 12
 viewport, its stored outputs in place. The test steps through every slide and fragment
 with the space bar and measures, on every slide, how far down its content reaches, hidden
 fragments included (they keep their place in the layout): no slide may reach below the
-bottom of the viewport. A screenshot of the tallest slide of each notebook goes to
-``test-artifacts/browser/``.
+bottom of the viewport. A screenshot of the tallest slide of each notebook, all its
+fragments shown, goes to ``test-artifacts/browser/``.
 
 RISE may save the notebook it presents; the committed file is restored afterwards.
 """
@@ -61,16 +61,23 @@ def _slide_count(notebook: Path) -> int:
                if cell["metadata"].get("slideshow", {}).get("slide_type") in ("slide", "subslide"))
 
 
-def _tallest_slides(page) -> dict[tuple[int, int], dict]:
-    """Step through the whole slideshow; the lowest bottom seen on each slide."""
+def _tallest_slides(page, screenshot: Path) -> dict[tuple[int, int], dict]:
+    """Step through the whole slideshow; the lowest bottom seen on each slide.
+
+    The screenshot shows the tallest slide with its last fragment.
+    """
     seen: dict[tuple[int, int], dict] = {}
     previous = None
+    tallest = 0.0
     for _ in range(MAX_STEPS):
         state = page.evaluate(_MEASURE)
         assert state is not None, "the slideshow shows no slide"
         key = (state["h"], state["v"])
         if key not in seen or state["bottom"] > seen[key]["bottom"]:
             seen[key] = state
+        if state["bottom"] >= tallest:
+            tallest = state["bottom"]
+            page.screenshot(path=str(screenshot))
         position = (state["h"], state["v"], state["shown"])
         if position == previous:
             break  # the space bar no longer moves: the last fragment of the last slide
@@ -105,14 +112,11 @@ def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F
             pass
         page.wait_for_timeout(1_500)  # MathJax typesets the formulas
         page.locator(".reveal").click(position={"x": 5, "y": 5})
-        slides = _tallest_slides(page)
+        slides = _tallest_slides(page, ARTIFACTS / f"{notebook.stem}-tallest-slide-1280x720.png")
         assert len(slides) == _slide_count(notebook), (
             f"stepped through {len(slides)} slides, the notebook has {_slide_count(notebook)}")
         too_tall = {key: state for key, state in slides.items()
                     if state["bottom"] > SCREEN["height"]}
-        worst = max(slides.values(), key=lambda state: state["bottom"])
-        page.evaluate("([h, v]) => 0", [worst["h"], worst["v"]])
-        page.screenshot(path=str(ARTIFACTS / f"{notebook.stem}-slides-1280x720.png"))
         assert not too_tall, (
             f"{notebook.name}: slides reaching below {SCREEN['height']} px: "
             + "; ".join(f"{key} '{state['title']}' to {state['bottom']:.0f} px"
