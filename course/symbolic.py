@@ -321,11 +321,11 @@ def perspective_projection() -> PerspectiveProjection:
     # in l there, so it can be differentiated and its limit taken without |·|.
     in_front_condition = sp.StrictGreaterThan(s * (s + l * mu), 0)
     t_in_front = t_closed.xreplace({sp.Abs(s): s, sp.Abs(s + l * mu): s + l * mu})
-    second_derivative = sp.factor(sp.together(sp.diff(t_in_front, l, 2)))
+    second_derivative = sp.together(sp.diff(t_in_front, l, 2))
     # l → ∞ stays in front of the camera only when μ·s > 0 (s + l·μ never changes sign).
     # Put l = 1/ε and let ε → 0: the rational part has no other l in it.
     epsilon = sp.Dummy("epsilon", positive=True)
-    t_limit = sp.factor(sp.together(t_in_front.subs(l, 1 / epsilon))).subs(epsilon, 0)
+    t_limit = sp.together(t_in_front.subs(l, 1 / epsilon)).subs(epsilon, 0)
     limit_condition = sp.StrictGreaterThan(mu * s, 0)
     (blow_up_length,) = sp.solve(s + l * mu, l)
     vanishing = camera + (screen_depth / mu) * u
