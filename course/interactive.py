@@ -79,6 +79,13 @@ LIVE_EXPLORERS = True
 RENDER_TIMEOUT_SECONDS = 30.0
 #: Multisample anti-aliasing of the explorers' render windows (see _new_plotter).
 MULTI_SAMPLES = 0
+#: Width of a slider (its name, the track and the read-out of its value).
+SLIDER_WIDTH = "26em"
+#: The controls column is never narrower than this: the widest row of numbers, e.g.
+#: "P₁ = P + a·v̂  (-1.234, -1.234, -1.234)", fits in it.
+CONTROLS_MIN_WIDTH = "27em"
+#: Two slider values closer than this many steps are one value up to rounding.
+STALE_ECHO_TOLERANCE = 1e-6
 
 def skip_vtk_wasm() -> None:
     """Keep trame from downloading VTK's WebAssembly build (see :func:`course.figures.skip_vtk_wasm`)."""
@@ -228,11 +235,14 @@ class Explorer:
             spec.name: widgets.FloatSlider(
                 value=spec.value, min=spec.minimum, max=spec.maximum, step=spec.step,
                 description=spec.description, continuous_update=True, readout_format=".2f",
-                style={"description_width": "7em"}, layout=widgets.Layout(width="26em"),
+                style={"description_width": "7em"},
+                layout=widgets.Layout(width=SLIDER_WIDTH, max_width="100%"),
             )
             for spec in specs
         }
-        self.readout = widgets.HTML()
+        # Values set() replaced that the browser may still send back (see _is_stale_echo).
+        self._superseded: dict[str, list[float]] = {name: [] for name in self.sliders}
+        self.readout = widgets.HTML(layout=widgets.Layout(width="auto", overflow="visible"))
         self.numbers: dict = {}
         self._holding = False
         self._live_viewer = None
@@ -251,9 +261,21 @@ class Explorer:
         for slider in self.sliders.values():
             slider.observe(self._on_slider, names="value")
         heading = widgets.HTML(f"<b>{html.escape(title)}</b>")
+        # The controls keep their natural width (they never shrink and cut a number off);
+        # the row wraps, so that where the figure and the controls do not fit side by
+        # side (a projector at 1280×720 with the file browser open) the controls go
+        # under the figure.
         controls = widgets.VBox([*self.sliders.values(), self.readout],
-                                layout=widgets.Layout(min_width="28em"))
-        self.widget = widgets.VBox([heading, widgets.HBox([self.view, controls])])
+                                layout=widgets.Layout(flex="0 0 auto", width="auto",
+                                                      min_width=CONTROLS_MIN_WIDTH,
+                                                      overflow="visible"))
+        scene_and_controls = widgets.Box(
+            [self.view, controls],
+            layout=widgets.Layout(display="flex", flex_flow="row wrap",
+                                  align_items="flex-start", width="100%",
+                                  grid_gap="0.5em 1.5em", overflow="visible"))
+        self.widget = widgets.VBox([heading, scene_and_controls],
+                                   layout=widgets.Layout(overflow="visible"))
 
     # -- the view --------------------------------------------------------------------
 
@@ -262,7 +284,10 @@ class Explorer:
 
         if self.backend == "static":
             width, height = self.plotter.window_size
-            return widgets.Image(format="png", width=width, height=height)
+            # At most as wide as the notebook (it scales down, keeping its shape).
+            return widgets.Image(format="png", width=width, height=height,
+                                 layout=widgets.Layout(max_width="100%", height="auto",
+                                                       flex="0 1 auto"))
         try:
             from trame_pyvista import show_trame
         except ImportError:
@@ -336,8 +361,42 @@ class Explorer:
         self._refresh_view()
         return self.numbers
 
+    def _is_stale_echo(self, change) -> bool:
+        """Whether a slider change from the browser is an old value coming back.
+
+        The browser's slider, when it is first drawn (or receives a value), rounds the
+        value to its own grid of steps and, if the float it computes differs from the
+        model's (2.000000000000001 for 2.0), sends it to the kernel. After Run All that
+        message was computed before the browser had seen the values that :meth:`set`
+        gave the sliders in the next cells; it arrives after them and would move the
+        slider back. So a change from the browser that lands (up to rounding) on a value
+        ``set`` replaced is answered by sending the slider's value again, until the
+        browser sends the current value or a value of its own (a real move). Only a
+        click that lands exactly on such an old value, as the very first move after
+        ``set``, is lost this way; the next one works.
+        """
+        slider = change["owner"]
+        name = next((key for key, value in self.sliders.items() if value is slider), None)
+        superseded = self._superseded.get(name)
+        if not superseded:
+            return False
+        new, current = float(change["new"]), float(change["old"])
+        rounding = STALE_ECHO_TOLERANCE * float(slider.step)
+        if abs(new - current) > rounding and any(abs(new - old) <= rounding
+                                                 for old in superseded):
+            self._holding = True
+            try:
+                slider.value = current  # sent again: the browser shows the current value
+            finally:
+                self._holding = False
+            return True
+        superseded.clear()  # the browser has caught up, or the student moved the slider
+        return False
+
     def _on_slider(self, change) -> None:
         if self._holding:
+            return
+        if self._is_stale_echo(change):
             return
         if self._home_loop is None or threading.current_thread() is self._home_thread:
             self.update()
@@ -386,7 +445,10 @@ class Explorer:
         self._holding = True
         try:
             for name, value in values.items():
-                self.sliders[name].value = float(value)
+                slider = self.sliders[name]
+                if float(slider.value) != float(value):
+                    self._superseded[name].append(float(slider.value))
+                slider.value = float(value)
         finally:
             self._holding = False
         return self.update()
@@ -395,7 +457,9 @@ class Explorer:
         rows = []
         for key, label in self._number_labels.items():
             if key in self.numbers:
-                rows.append(f"<tr><td>{label}</td><td style='padding-left:1em'>"
+                # nowrap: a point's three coordinates stay on one line, never cut.
+                rows.append(f"<tr><td style='white-space:nowrap'>{label}</td>"
+                            f"<td style='padding-left:1em; white-space:nowrap'>"
                             f"<code>{_format_number(self.numbers[key])}</code></td></tr>")
         message = self.numbers.get("message")
         note = f"<p style='max-width:26em'>{html.escape(message)}</p>" if message else ""

@@ -289,3 +289,30 @@ def test_slider_moves_from_another_thread_run_on_the_explorer_thread():
 
     rendered_on = asyncio.run(scenario())
     assert rendered_on == [threading.main_thread()]
+
+
+def test_browser_echo_of_a_value_set_replaced_does_not_move_the_slider_back(point_explorer):
+    """After Run All the browser sends the value it drew (rounded to its step grid) after
+    set() has moved the slider on: that old value must not win."""
+    point_explorer.set(x=1.0, y=0.5, z=2.0, tilt=0.0, offset=0.0)  # P = (1, 0.5, 2) over z = 0
+    point_explorer.set(z=2.5)
+    # What the browser's slider computes for 2.0 on its grid of 0.05 from −3.
+    point_explorer.sliders["z"].value = 2.000000000000001
+    assert point_explorer.sliders["z"].value == 2.5
+    assert point_explorer.numbers["a"] == pytest.approx(2.5)
+    # A real move afterwards counts.
+    point_explorer.sliders["z"].value = 2.45
+    assert point_explorer.numbers["a"] == pytest.approx(2.45)
+    # And once the browser has caught up, a return to the old value is a real move too.
+    point_explorer.sliders["z"].value = 2.0
+    assert point_explorer.numbers["a"] == pytest.approx(2.0)
+
+
+def test_explorer_controls_wrap_under_the_figure_when_narrow(point_explorer):
+    """Figure and controls share a wrapping row; the controls never shrink below their
+    numbers' width (the browser test measures it at 1280×720)."""
+    _, row = point_explorer.widget.children
+    assert row.layout.flex_flow == "row wrap"
+    view, controls = row.children
+    assert view is point_explorer.view
+    assert controls.layout.flex.startswith("0 0")
