@@ -668,7 +668,10 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
     image = draw_with.MovingSegment(plotter, "projected", width=6.0)
     ray_P = draw_with.MovingSegment(plotter, "ray", width=2.0)
     ray_Q = draw_with.MovingSegment(plotter, "ray", width=2.0)
-    labels = draw_with.MovingLabels(plotter, ["camera", "P", "Q", "P1", "Q1"])
+    labels = draw_with.MovingLabels(plotter, ["camera", "P1", "Q1"])
+    # P and Q are labelled under their markers, the text hanging down from there, so
+    # that it never covers the marker (a label's text otherwise rises from its anchor).
+    labels_under = draw_with.MovingLabels(plotter, ["P", "Q"], vertical="top")
 
     def draw(values: dict[str, float]) -> dict:
         eye = np.array([values["camera_x"], values["camera_y"], values["camera_z"]])
@@ -679,6 +682,7 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
         marker_Q.move_to(Q)
         segment.move_to(start, Q)
         lift = np.array([0.0, 0.0, 0.3])
+        under = np.array([0.0, 0.0, 0.15])  # just below the marker (radius 0.1)
         try:
             P1, Q1, t = numeric.perspective_project_segment(start, direction, length, eye,
                                                             PERSPECTIVE_SCREEN)
@@ -687,7 +691,8 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
         except ValueError as error:
             for actor in (marker_P1, marker_Q1, image, ray_P, ray_Q):
                 actor.move_to(None)
-            labels.move_to({"camera": eye + lift, "P": start - lift, "Q": Q - lift})
+            labels.move_to({"camera": eye + lift})
+            labels_under.move_to({"P": start - under, "Q": Q - under})
             nan_point = np.full(3, np.nan)
             return {"a": np.nan, "b": np.nan, "P1": nan_point, "Q1": nan_point, "t": np.nan,
                     "V": nan_point, "message": str(error)}
@@ -701,8 +706,8 @@ def explore_perspective(P: ArrayLike = (0.5, 0.0, -2.0), u: ArrayLike = (1.0, 0.
         # Each ray runs from the camera through the screen on to the point it images.
         ray_P.move_to(eye, start)
         ray_Q.move_to(eye, Q)
-        labels.move_to({"camera": eye + lift, "P": start - lift, "Q": Q - lift,
-                        "P1": P1 + lift, "Q1": Q1 + lift})
+        labels.move_to({"camera": eye + lift, "P1": P1 + lift, "Q1": Q1 + lift})
+        labels_under.move_to({"P": start - under, "Q": Q - under})
         return {"a": a, "b": b, "P1": P1, "Q1": Q1, "t": t, "V": V, "message": ""}
 
     return Explorer(

@@ -612,3 +612,35 @@ def test_camera_screen_rays_miss_length(built):
     assert sorted(lengths.values()) == pytest.approx([3.0, 7.5])
 
 
+
+
+def test_sphere_basis_draws_all_three_axes_through_the_centre(scene):
+    figure = scene("sphere_basis")
+    for name, axis in (("x axis", [1, 0, 0]), ("y axis", [0, 1, 0]), ("z axis", [0, 0, 1])):
+        start, end = figure.items[name].geometry
+        assert np.allclose(start, 0.0)  # the scene's centre is the origin
+        assert parallel(end - start, np.array(axis, dtype=float)) and end @ axis > 1.0
+
+
+def _relative_luminance(colour: str) -> float:
+    """WCAG 2 relative luminance of a #RRGGBB colour (the standard's own formula)."""
+    channels = [int(colour[i:i + 2], 16) / 255 for i in (1, 3, 5)]
+    linear = [c / 12.92 if c <= 0.03928 else ((c + 0.055) / 1.055) ** 2.4 for c in channels]
+    return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+
+
+def _contrast(a: str, b: str) -> float:
+    high, low = sorted((_relative_luminance(a), _relative_luminance(b)), reverse=True)
+    return (high + 0.05) / (low + 0.05)
+
+
+def test_labels_of_unseen_points_read_on_white_and_on_the_sphere():
+    # The sphere as drawn: its colour at the figures' opacity over the white background.
+    sphere = np.array([int(figures.PALETTE.sphere[i:i + 2], 16) for i in (1, 3, 5)])
+    alpha = figures.STYLE.sphere_opacity
+    over_white = alpha * sphere + (1 - alpha) * 255
+    sphere_drawn = "#" + "".join(f"{round(c):02x}" for c in over_white)
+    darker_shaded = "#aac7d5"  # the darkest sphere pixel under a label in ray_sphere.png
+    for background in ("#ffffff", sphere_drawn, darker_shaded):
+        # WCAG AA for text of this size: 4.5:1.
+        assert _contrast(figures.PALETTE.unseen_text, background) >= 4.5, background

@@ -341,11 +341,16 @@ class CourseFigure(pv.Plotter):
     def _draw_labels(self) -> None:
         for index, (label, (anchor, horizontal, vertical, _)) in enumerate(
                 zip(self._labels, self._layout_labels())):
-            colour = PALETTE.unseen if label.role == "unseen" else PALETTE.text
+            unseen = label.role == "unseen"
+            # A label of a point the eye does not see is italic and dark grey, not the
+            # light grey of its marker: it often lies over the sphere, where light grey
+            # text could hardly be read. (A box behind the text is no help: VTK draws
+            # it off the text when the label is justified.)
+            colour = PALETTE.unseen_text if unseen else PALETTE.text
             self.add_point_labels(
                 np.array([anchor]), [label.text],
                 name=f"label {index}", font_size=STYLE.font_size, text_color=colour,
-                font_file=LABEL_FONT, bold=False, italic=label.role == "unseen",
+                font_file=LABEL_FONT, bold=False, italic=unseen,
                 shape=None, show_points=False, always_visible=True,
                 justification_horizontal=horizontal, justification_vertical=vertical,
                 reset_camera=False,
@@ -926,11 +931,16 @@ class MovingLabels:
     """Text labels that follow points; all positions live in one point cloud.
 
     Labels are given by name; the text shown writes digits as subscripts (P1 → P₁),
-    in the figures' label font.
+    in the figures' label font. ``vertical`` says where the text sits against its
+    position: ``"bottom"`` (the default) puts the text above it, ``"top"`` below it, so
+    a label placed under a point hangs down, clear of the point's marker.
     """
 
-    def __init__(self, plotter: pv.Plotter, names: list[str]):
+    def __init__(self, plotter: pv.Plotter, names: list[str], *, vertical: str = "bottom"):
         from vtkmodules.vtkCommonCore import vtkStringArray
+
+        if vertical not in ("bottom", "center", "top"):
+            raise ValueError(f"vertical must be 'bottom', 'center' or 'top', not {vertical!r}")
 
         self.names = list(names)
         self.cloud = pv.PolyData(np.zeros((len(self.names), 3)))
@@ -943,7 +953,7 @@ class MovingLabels:
         self.cloud.GetPointData().AddArray(label_array)
         plotter.add_point_labels(self.cloud, "labels", always_visible=True, show_points=False,
                                  shape=None, font_size=18, text_color=PALETTE.text, bold=False,
-                                 font_file=LABEL_FONT)
+                                 font_file=LABEL_FONT, justification_vertical=vertical)
 
     def move_to(self, positions: Mapping[str, ArrayLike | None]) -> None:
         """Move each named label to its position; a missing or None one is parked out of view."""

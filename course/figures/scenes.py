@@ -456,7 +456,7 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
     theta, phi : float
         θ from +z and φ from +x, in radians.
     show_angles : bool
-        Draw the z-axis and x-axis through the centre and the arcs of θ and φ.
+        Draw the x-, y- and z-axes through the centre and the arcs of θ and φ.
 
     Returns
     -------
@@ -505,9 +505,14 @@ def _angle(value: float, name: str) -> float:
 
 def _add_angles(figure: CourseFigure, centre: NDArray[np.float64], radius: float,
                 theta: float, phi: float, point: NDArray[np.float64]) -> None:
-    """The z and x axes through the centre, the radius to P, and the arcs of θ and φ."""
-    axis_length = 1.35 * radius
-    for axis, text in ((np.array([0.0, 0.0, 1.0]), "z"), (np.array([1.0, 0.0, 0.0]), "x")):
+    """The x, y and z axes through the centre, the radius to P, and the arcs of θ and φ.
+
+    θ is measured from the z-axis and φ from the x-axis; the y-axis (φ = π/2) shows
+    which way φ turns.
+    """
+    axis_length = 1.6 * radius
+    for axis, text in ((np.array([0.0, 0.0, 1.0]), "z"), (np.array([1.0, 0.0, 0.0]), "x"),
+                       (np.array([0.0, 1.0, 0.0]), "y")):
         end = centre + axis_length * axis
         add_segment(figure, centre, end, None, role="angle", name=f"{text} axis",
                     line_width=1.5)

@@ -63,6 +63,7 @@ class Palette:
     tangent_plane: str = "#E69F00"
     angle: str = "#666666"        # the arcs of θ and φ and the axes they are measured from
     unseen: str = "#9A9A9A"       # points the eye does not see (hidden, or behind the eye)
+    unseen_text: str = "#4D4D4D"  # their labels: contrast 8.5:1 on white, 4.8:1 on the sphere (was 1.6:1)
 
     def __getitem__(self, role: str) -> str:
         try:
