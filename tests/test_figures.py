@@ -63,6 +63,8 @@ SCENES = {
         [0.0, -4.0, 0.0],
         [[0.0, 1.0, 0.1], [0.0, 15 ** 0.5, 1.0], [0.0, 1.0, 0.6]],
         [0.0, 0.0, 0.0], 1.0),
+    "ray_sphere_distance": lambda: figures.ray_sphere_distance(
+        [0.6, 0.0, -2.5], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0], 1.0),
 }
 
 
@@ -644,3 +646,44 @@ def test_labels_of_unseen_points_read_on_white_and_on_the_sphere():
     for background in ("#ffffff", sphere_drawn, darker_shaded):
         # WCAG AA for text of this size: 4.5:1.
         assert _contrast(figures.PALETTE.unseen_text, background) >= 4.5, background
+
+
+def test_ray_sphere_distance_draws_the_right_triangle_of_0_6_0_8_and_1(scene):
+    """E = (0.6, 0, −2.5) looking along +z at the unit sphere: the line x = 0.6, y = 0
+    passes d = 0.6 from the centre; the foot is F = (0.6, 0, 0) and P1 = (0.6, 0, −0.8),
+    so the half-chord is 0.8 = √(1 − 0.36) (worked by hand)."""
+    figure = scene("ray_sphere_distance")
+    np.testing.assert_allclose(point(figure, "F"), [0.6, 0.0, 0.0], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "P1"), [0.6, 0.0, -0.8], atol=CLOSE)
+    np.testing.assert_allclose(point(figure, "P2"), [0.6, 0.0, 0.8], atol=CLOSE)
+    centre, foot = figure.items["d"].geometry
+    assert np.linalg.norm(foot - centre) == pytest.approx(0.6)
+    start, end = figure.items["half-chord"].geometry
+    assert np.linalg.norm(end - start) == pytest.approx(0.8)
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.3, 0.99, 1.5, 4.0])
+def test_ray_sphere_distance_foot_is_perpendicular_and_pythagoras_holds(offset):
+    E, v, centre, r = np.array([offset, 1.0, -4.0]), np.array([0.0, -0.25, 1.0]), np.zeros(3), 1.0
+    figure = figures.ray_sphere_distance(E, v, centre, r)
+    try:
+        foot = point(figure, "F")
+        v_hat = v / np.linalg.norm(v)
+        assert abs((foot - centre) @ v_hat) < CLOSE  # the perpendicular's foot
+        assert parallel(foot - E, v_hat)  # on the ray's line
+        d = np.linalg.norm(foot - centre)
+        if d <= r:
+            P1 = point(figure, "P1")
+            assert np.linalg.norm(P1 - foot) ** 2 + d**2 == pytest.approx(r**2)
+        else:
+            assert "P1" not in figure.items and "half-chord" not in figure.items
+    finally:
+        figure.close()
+
+
+def test_dot_product_shadow_is_a_flat_matplotlib_figure():
+    figure = figures.dot_product_shadow([2.0, 0.0, 0.0], [1.5, 2.0, 0.0])
+    (axes,) = figure.axes
+    assert axes.get_title() == "û·v = 1.500"  # û = x̂: the shadow is v's x
+    with pytest.raises(ValueError, match="plane z = 0"):
+        figures.dot_product_shadow([1.0, 0.0, 0.0], [1.0, 2.0, 3.0])

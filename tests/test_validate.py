@@ -245,6 +245,12 @@ PUBLIC_FUNCTIONS = {
     "figures.ray_sphere": (
         figures.ray_sphere, dict(E=[0.0, 0.0, -5.0], v=[0.0, 0.0, 1.0], centre=CAMERA0, r=1.0),
         dict(E=("point", "E"), v=("direction", "v"), centre=("point", "centre"), r=("positive", "r"))),
+    "figures.ray_sphere_distance": (
+        figures.ray_sphere_distance, dict(E=[0.6, 0.0, -2.5], v=[0.0, 0.0, 1.0], centre=CAMERA0, r=1.0),
+        dict(E=("point", "E"), v=("direction", "v"), centre=("point", "centre"), r=("positive", "r"))),
+    "figures.dot_product_shadow": (
+        figures.dot_product_shadow, dict(u=[1.0, 0.0, 0.0], v=[1.5, 2.0, 0.0]),
+        dict(u=("direction", "u"), v=("point", "v"))),
     "figures.plane_patch": (figures.plane_patch, dict(plane=PLANE0, center=P0, size=2.0),
                             dict(plane=("plane", "plane"), center=("point", "center"),
                                  size=("positive", "size"))),

@@ -53,8 +53,9 @@ from course.figures import labels, primitives, scenes, style
 from course.figures.primitives import (CourseFigure, SceneItem, add_arrow, add_camera,
                                        add_plane, add_point, add_ray, add_segment, new_figure,
                                        plane_patch)
-from course.figures.scenes import (camera_screen_rays, perspective, point_onto_plane,
-                                   ray_sphere, segment_onto_plane, sphere, sphere_basis)
+from course.figures.scenes import (camera_screen_rays, dot_product_shadow, perspective,
+                                   point_onto_plane, ray_sphere, ray_sphere_distance,
+                                   segment_onto_plane, sphere, sphere_basis)
 from course.figures.style import (BACKEND_VARIABLE, PALETTE, STYLE, Palette, Style,
                                   skip_vtk_wasm, use_backend)
 
@@ -81,6 +82,8 @@ __all__ = [
     "sphere",
     "sphere_basis",
     "ray_sphere",
+    "ray_sphere_distance",
+    "dot_product_shadow",
 ]
 
 # Every figure.show() uses the backend of COURSE_FIGURES_BACKEND (default "static")

@@ -3,7 +3,8 @@
 Projections: :func:`point_onto_plane` (notebook 01), :func:`segment_onto_plane`
 (notebook 02), :func:`perspective` (notebook 03), :func:`camera_screen_rays`
 (notebook 07). Spheres: :func:`sphere`, :func:`sphere_basis` (notebook 04),
-:func:`ray_sphere` (notebook 05). Each computes its points with :mod:`course.numeric`
+:func:`ray_sphere`, :func:`ray_sphere_distance` (notebook 05). Notebook 00's flat
+picture of the dot product, :func:`dot_product_shadow`, is drawn with matplotlib. Each computes its points with :mod:`course.numeric`
 and draws them with :mod:`.primitives`; what it shows is in ``figure.items``.
 """
 
@@ -33,6 +34,8 @@ __all__ = [
     "sphere",
     "sphere_basis",
     "ray_sphere",
+    "ray_sphere_distance",
+    "dot_product_shadow",
 ]
 
 
@@ -685,3 +688,122 @@ def _add_hits(figure: CourseFigure, case: str, t1: float, t2: float, visible: fl
             role = role_seen
         add_point(figure, point, text, role=role, name=f"{key}{suffix}", side=side,
                   away_from=inward)
+
+
+def ray_sphere_distance(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float) -> CourseFigure:
+    """What the discriminant measures: the distance d from the centre to the ray's line.
+
+    Draws the sphere, the eye E and its ray along v̂, the foot F of the perpendicular from
+    the centre (h, k, l) onto the ray's line (F = E − b′·v̂ with b′ = v̂·(E − centre) for
+    the unit v̂), and the perpendicular itself, of length d. When the line meets the
+    sphere (d ≤ r) it also draws the hits P1 and P2, the radius r from the centre to P1
+    and the half-chord from F to P1: a right triangle with sides d, √(r² − d²) and r,
+    which is (05.4), b′² − c = r² − d².
+
+    Parameters
+    ----------
+    E : (3,) float
+        The eye.
+    v : (3,) float
+        The ray direction, any non-zero length (normalised to v̂).
+    centre : (3,) float
+    r : float
+
+    Returns
+    -------
+    CourseFigure
+        Items ``"E"``, ``"sphere"``, ``"ray"``, ``"centre"``, ``"F"`` (the foot),
+        ``"d"`` (the segment from the centre to F), and when d ≤ r ``"P1"``, ``"P2"``
+        (from :func:`course.numeric.intersect_ray_sphere`), ``"radius"`` (centre to P1)
+        and ``"half-chord"`` (F to P1).
+
+    See Also
+    --------
+    symbolic.ray_sphere (``rtg_identity``), numeric.intersect_ray_sphere; notebook 05
+    """
+    eye = one_point(E, "E")
+    direction = one_direction(v, "v")
+    centre_point, radius = validate.sphere(centre, r)
+    hit = numeric.intersect_ray_sphere(eye, direction, centre_point, radius)
+    half_b = float(direction @ (eye - centre_point))
+    foot = eye - half_b * direction
+    distance = float(np.linalg.norm(foot - centre_point))
+    meets = hit.case != "none"
+    far = max(float(np.linalg.norm(eye - centre_point)) + 1.5 * radius, -half_b + 1.5 * radius)
+    scale = scene_size(np.array([eye, centre_point + radius, centre_point - radius, foot,
+                                 eye + far * direction]))
+    figure = new_figure(scale)
+    figure.set_view(*_fan_view(eye, centre_point, direction[None, :]))
+    _add_sphere(figure, centre_point, radius)
+    add_point(figure, eye, "E", role="camera", away_from=centre_point - eye)
+    add_ray(figure, eye, direction, far, "v̂", role="ray", name="ray")
+    add_point(figure, centre_point, "(h, k, l)", role="centre", name="centre",
+              away_from=foot - centre_point if distance > 0 else None)
+    add_point(figure, foot, "F", role="projected", name="F",
+              away_from=centre_point - foot if distance > 0 else direction)
+    add_segment(figure, centre_point, foot, "d", role="projected", name="d", line_width=3.0,
+                away_from=direction)
+    if meets:
+        add_point(figure, hit.P1, "P1", role="P", name="P1", away_from=centre_point - hit.P1)
+        add_point(figure, hit.P2, "P2", role="unseen", name="P2",
+                  away_from=centre_point - hit.P2)
+        add_segment(figure, centre_point, hit.P1, "r", role="camera", name="radius",
+                    line_width=1.5, dashed=True, away_from=hit.P2 - hit.P1)
+        add_segment(figure, foot, hit.P1, "√(r² − d²)", role="direction", name="half-chord",
+                    line_width=7.0, away_from=centre_point - foot if distance > 0 else None)
+    return figure.frame()
+
+
+def dot_product_shadow(u: ArrayLike, v: ArrayLike):
+    """The dot product as a projection, drawn flat (matplotlib): v, û and the shadow (û·v)·û.
+
+    Both vectors lie in the plane z = 0, so the picture is 2D: the line along û, the
+    vector v, its shadow (û·v)·û on the line and the perpendicular v − (û·v)·û from the
+    tip of v down to it. The title gives û·v.
+
+    Parameters
+    ----------
+    u : (3,) float
+        The direction of the line, any non-zero length (normalised to û); z = 0.
+    v : (3,) float
+        The vector that is projected; z = 0.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Ending a cell with it shows it (once: it is closed in pyplot, so the inline
+        backend does not show it a second time).
+
+    See Also
+    --------
+    numeric.project_point_onto_plane (the same perpendicular, onto a plane); notebook 00
+    """
+    import matplotlib.pyplot as plt
+
+    u_hat = one_direction(u, "u")
+    vector = one_point(v, "v")
+    for name, value in (("u", u_hat), ("v", vector)):
+        if value[2] != 0.0:
+            raise ValueError(f"{name} must lie in the plane z = 0 (its z is {value[2]:g}): "
+                             "this figure is drawn flat")
+    along = float(u_hat @ vector)
+    shadow = along * u_hat
+    reach = max(3.0, 1.2 * float(np.linalg.norm(vector)))
+    figure, axes = plt.subplots(figsize=(5, 4), dpi=100)
+    axes.plot([0, reach * u_hat[0]], [0, reach * u_hat[1]], color="gray", linewidth=1,
+              label="the line along û")
+    arrow = {"arrowstyle": "->", "lw": 2}
+    axes.annotate("", xy=vector[:2], xytext=(0, 0), arrowprops={**arrow, "color": PALETTE.P})
+    axes.text(vector[0] + 0.05, vector[1] + 0.05, "v")
+    axes.annotate("", xy=shadow[:2], xytext=(0, 0),
+                  arrowprops={**arrow, "color": PALETTE.projected})
+    axes.text(shadow[0] + 0.05, shadow[1] - 0.2, "(û·v)û")
+    axes.plot([vector[0], shadow[0]], [vector[1], shadow[1]], "--", color=PALETTE.ray,
+              label="v − (û·v)û, ⊥ û")
+    corners = np.array([[0.0, 0.0], vector[:2], shadow[:2], reach * u_hat[:2]])
+    low, high = corners.min(axis=0) - 0.2, corners.max(axis=0) + np.array([0.2, 0.5])
+    axes.set(aspect="equal", xlim=(low[0], high[0]), ylim=(low[1], high[1]),
+             title=f"û·v = {along:.3f}")
+    axes.legend(loc="upper right")
+    plt.close(figure)
+    return figure
