@@ -3,7 +3,10 @@
 * It opens on the start page, notebooks/index.ipynb (the server's root is notebooks/).
 * Its default settings come from lab/settings/overrides.json beside this file: no
   "Jupyter news" pop-up and no update check (a lecture hall may have no network, and the
-  pop-up covers the notebook). A user's own settings still win over these defaults.
+  pop-up covers the notebook), and no "Modified" column in the file browser, so that the
+  file names have its whole width. A user's own settings still win over these defaults.
+* It loads custom/custom.css beside this file: file names shown whole (long ones on two
+  lines) instead of cut off, and output text wrapped between words, not inside them.
 """
 
 from pathlib import Path
@@ -13,3 +16,7 @@ HERE = Path(__file__).resolve().parent
 
 c.LabApp.default_url = "/lab/tree/index.ipynb"
 c.LabApp.app_settings_dir = str(HERE / "lab" / "settings")
+c.LabApp.custom_css = True
+# Where /custom/custom.css is served from (the default is the user's own config folder;
+# ServerApp.static_custom_path is not configurable, its tornado setting is).
+c.ServerApp.tornado_settings = {"static_custom_path": [str(HERE / "custom")]}

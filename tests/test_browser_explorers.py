@@ -18,12 +18,17 @@ Then, for each of the three explorers:
   (notebook 08 sets z₀ = 2.5, l = 4 and aim up = 10°), also after the browser has
   drawn the sliders and sent its first messages back.
 
+The same page checks the workbook's JupyterLab set-up (``jupyter-config/``) on that
+screen: every file name in the file browser is shown whole, and output text wraps
+between words, not inside them.
+
 A screenshot of each explorer goes to ``test-artifacts/browser/``. The committed
 notebook is restored afterwards.
 """
 
 from __future__ import annotations
 
+import os
 import re
 
 import pytest
@@ -66,6 +71,29 @@ _CLIPPING = """([root, selector]) => {
                 clippedBy};
     });
 }"""
+
+
+@pytest.fixture(scope="module", autouse=True)
+def workbook_lab_config():
+    """``make lab`` with the workbook's jupyter-config/ on JUPYTER_CONFIG_PATH.
+
+    The Makefile puts it there; until its ``lab`` target does, the test puts it in the
+    environment that ``make lab`` inherits (before the server starts: autouse).
+    """
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    if "JUPYTER_CONFIG_PATH" in makefile:
+        yield
+        return
+    before = os.environ.get("JUPYTER_CONFIG_PATH")
+    os.environ["JUPYTER_CONFIG_PATH"] = os.pathsep.join(
+        [str(ROOT / "jupyter-config")] + ([before] if before else []))
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop("JUPYTER_CONFIG_PATH", None)
+        else:
+            os.environ["JUPYTER_CONFIG_PATH"] = before
 
 
 def _open_and_run_all(page, base: str, token: str) -> None:
@@ -116,6 +144,36 @@ def test_the_file_browser_is_open_beside_the_notebook(explorers_page):
     browser_panel = explorers_page.locator(".jp-FileBrowser")
     assert browser_panel.is_visible()
     assert browser_panel.bounding_box()["width"] > 150
+
+
+def test_every_file_name_in_the_file_browser_is_shown_whole(explorers_page):
+    page = explorers_page
+    page.locator(".jp-FileBrowser .jp-DirListing-item").first.wait_for(timeout=30_000)
+    names = page.evaluate("""() => [...document.querySelectorAll(
+            '.jp-FileBrowser .jp-DirListing-item .jp-DirListing-itemText')].map(item => {
+        const box = item.getBoundingClientRect();
+        const listing = item.closest('.jp-DirListing-content').getBoundingClientRect();
+        return {text: item.textContent.trim(), overflow: item.scrollWidth - item.clientWidth,
+                right: box.right, listingRight: listing.right};
+    })""")
+    page.screenshot(path=str(ARTIFACTS / "file-browser-1280x720.png"))
+    shown = {name["text"] for name in names}
+    for notebook in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        assert notebook.name in shown, f"{notebook.name} is not shown whole ({sorted(shown)})"
+    for name in names:
+        assert name["overflow"] <= 0, f"{name['text']!r} is cut off by {name['overflow']} px"
+        assert name["right"] <= name["listingRight"] + 1, f"{name['text']!r} runs past the list"
+
+
+def test_output_text_wraps_between_words(explorers_page):
+    """JupyterLab's own rule breaks output lines at any letter ("the c" / "amera")."""
+    style = explorers_page.evaluate("""() => {
+        const pre = document.querySelector('.jp-OutputArea-output pre');
+        const computed = getComputedStyle(pre);
+        return {wordBreak: computed.wordBreak, overflowWrap: computed.overflowWrap};
+    }""")
+    assert style["wordBreak"] != "break-all"
+    assert style["overflowWrap"] in ("anywhere", "break-word")  # long words still fit
 
 
 @pytest.mark.parametrize("index", range(3), ids=["point-onto-plane", "perspective", "ray-sphere"])

@@ -55,3 +55,18 @@ def test_settings_overrides_turn_the_news_off():
     # JupyterLab's schema: "true" (fetch), "false" (never, and never ask), "none" (ask).
     assert notification["fetchNews"] == "false"
     assert notification["checkForUpdates"] is False
+
+
+def test_file_browser_gives_the_names_its_width_and_shows_them_whole():
+    config = _lab_config()
+    overrides = json.loads((Path(config.LabApp.app_settings_dir) / "overrides.json")
+                           .read_text(encoding="utf-8"))
+    assert overrides["@jupyterlab/filebrowser-extension:browser"]["showLastModifiedColumn"] is False
+    # The stylesheet JupyterLab loads with custom_css, from the folder the server serves.
+    assert config.LabApp.custom_css is True
+    (folder,) = config.ServerApp.tornado_settings["static_custom_path"]
+    css = (Path(folder) / "custom.css").read_text(encoding="utf-8")
+    assert Path(folder).resolve() == (CONFIG_DIR / "custom").resolve()
+    for rule in ("body .jp-DirListing-itemText", "body .jp-OutputArea-output pre",
+                 "word-break: normal", "white-space: normal"):
+        assert rule in css
