@@ -423,8 +423,8 @@ def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (1
     """Three panels against distance/radius: worst ulp, radii off the surface, false misses.
 
     One colour per method; solid lines float64, dashed float32. The slide formula is drawn
-    wide and pale under the stable quadratic, so that both show where they coincide.
-    Returns the matplotlib figure.
+    wide and pale under the stable quadratic, so that both show where they coincide. The
+    legend runs under the three panels. Returns the matplotlib figure.
     """
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
@@ -452,5 +452,8 @@ def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (1
     axes[2].yaxis.set_major_formatter(plt.FuncFormatter(lambda y, _: f"{y:.0%}"))
     handles = [Line2D([], [], **looks[method], label=method) for method in METHODS]
     handles += [Line2D([], [], color="grey", linestyle=style, label=dtype) for dtype, style in styles.items()]
-    axes[0].legend(handles=handles, fontsize=7, loc="upper left", handlelength=3)
+    # One legend for the three panels, under them at the size of the axis labels: inside
+    # a panel, at a small size, it was hard to read and covered the curves.
+    figure.legend(handles=handles, loc="outside lower center", ncols=len(handles),
+                  fontsize=10, handlelength=3, frameon=False)
     return figure
