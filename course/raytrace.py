@@ -33,6 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from course.culling import candidate_pairs
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import TOL
 
@@ -43,6 +44,7 @@ __all__ = [
     "Light",
     "Scene",
     "lecture_scene",
+    "many_spheres_scene",
     "check_scene",
     "ScreenFrame",
     "screen_frame",
@@ -192,6 +194,33 @@ def lecture_scene() -> Scene:
         ],
         planes=[PlaneSurface(plane=(0.0, 1.0, 0.0, 0.0), colour=(0.85, 0.8, 0.7), checker=1.0)],
     )
+
+
+def many_spheres_scene(count: int, seed: int = 0) -> Scene:
+    """The lecture's camera, light and ground, with ``count`` random spheres of radius 0.6/√count.
+
+    The spheres stand on or float above the ground y = 0 in the box −3 ≤ x ≤ 3,
+    −4 ≤ z ≤ 1, up to y = 2.5, in front of the camera; together they cover about the
+    same area whatever their number. Every fifth is a mirror. The same ``seed`` gives
+    the same scene.
+
+    >>> scene = many_spheres_scene(100)
+    >>> len(scene.spheres), scene.spheres[0].r
+    (100, 0.06)
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ValueError(f"count is the number of spheres: a whole number ≥ 1, got {count!r}")
+    rng = np.random.default_rng(seed)
+    r = 0.6 / np.sqrt(count)
+    x = rng.uniform(-3.0, 3.0, count)
+    y = rng.uniform(r, 2.5, count)
+    z = rng.uniform(-4.0, 1.0, count)
+    colours = rng.uniform(0.2, 0.95, (count, 3))
+    base = lecture_scene()
+    spheres = [Sphere(centre=(float(x[i]), float(y[i]), float(z[i])), r=float(r),
+                      colour=tuple(float(c) for c in colours[i]), mirror=0.6 if i % 5 == 4 else 0.0)
+               for i in range(count)]
+    return Scene(camera=base.camera, light=base.light, spheres=spheres, planes=base.planes)
 
 
 # --------------------------------------------------------------------------------------
@@ -496,23 +525,42 @@ def nearest_hits(scene: Scene, origins, directions, t_min: float = 0.0):
     return _nearest(packed, origin_rows, direction_rows, t_min)
 
 
-def _nearest(packed: _Packed, origins, directions, t_min: float):
+#: From this many spheres on, rays that share an apex are culled with
+#: :func:`course.culling.candidate_pairs` (one grid per tile); below it, a cone test per
+#: sphere over all rays is cheaper than building the grid.
+CULL_FROM_SPHERES = 8
+
+
+def _scale(*arrays) -> float:
+    """The largest absolute coordinate involved, at least 1 (for rounding margins)."""
+    return max([1.0] + [float(np.max(np.abs(array))) for array in arrays if array.size])
+
+
+def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: bool = True):
     count = directions.shape[1]
     best_t = np.full(count, np.inf)
     best_index = np.full(count, -1, dtype=np.intp)
     shared_origin = origins.shape[1] == 1
-    for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
-        rows = _cone_candidates(origins[:, 0], directions, centre, r) if shared_origin else None
-        if rows is None:
-            t = _sphere_entry(origins, directions, centre, r, t_min)
-            closer = t < best_t
-            best_t[closer] = t[closer]
-            best_index[closer] = k
-        elif rows.size:
-            t = _sphere_entry(origins, _columns(directions, rows), centre, r, t_min)
-            closer = t < best_t[rows]
-            best_t[rows[closer]] = t[closer]
-            best_index[rows[closer]] = k
+    pairs = None
+    if accelerate and shared_origin and t_min >= 0 and len(packed.radii) >= CULL_FROM_SPHERES:
+        pairs = candidate_pairs(origins[:, 0], directions, packed.centres, packed.radii,
+                                _scale(origins, packed.centres))
+    if pairs is not None:
+        _nearest_of_pairs(packed, origins, directions, t_min, pairs, best_t, best_index)
+    else:
+        for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
+            rows = (_cone_candidates(origins[:, 0], directions, centre, r)
+                    if shared_origin and accelerate else None)
+            if rows is None:
+                t = _sphere_entry(origins, directions, centre, r, t_min)
+                closer = t < best_t
+                best_t[closer] = t[closer]
+                best_index[closer] = k
+            elif rows.size:
+                t = _sphere_entry(origins, _columns(directions, rows), centre, r, t_min)
+                closer = t < best_t[rows]
+                best_t[rows[closer]] = t[closer]
+                best_index[rows[closer]] = k
     first_plane = len(packed.radii)
     for k, (normal, D) in enumerate(zip(packed.plane_normals, packed.plane_D)):
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -524,21 +572,60 @@ def _nearest(packed: _Packed, origins, directions, t_min: float):
     return best_t, best_index
 
 
-def _blocked(packed: _Packed, origins, directions, distances):
+def _nearest_of_pairs(packed: _Packed, origins, directions, t_min, pairs, best_t, best_index):
+    """The nearest sphere of each ray among its culled (ray, sphere) pairs, in place.
+
+    The same answer as testing the spheres one after another with ``t < best_t``: the
+    smallest t, and of equal t the sphere that comes first.
+    """
+    rays, spheres = pairs
+    if rays.size == 0:
+        return
+    # The same arithmetic, element by element, as _sphere_entry for one sphere at a time.
+    f = origins[:, 0] - packed.centres[spheres]
+    _, t1, t2, _ = ray_sphere_roots(f, np.take(directions, rays, axis=1).T, packed.radii[spheres])
+    with np.errstate(invalid="ignore"):
+        t = np.where(t1 > t_min, t1, t2)
+        hit = t > t_min
+    rays, spheres, t = rays[hit], spheres[hit], t[hit]
+    np.minimum.at(best_t, rays, t)
+    nearest = t == best_t[rays]
+    first = np.full(len(best_t), len(packed.radii), dtype=np.intp)
+    np.minimum.at(first, rays[nearest], spheres[nearest])
+    found = first < len(packed.radii)
+    best_index[found] = first[found]
+
+
+def _blocked(packed: _Packed, origins, directions, distances, accelerate: bool = True):
     """Whether something lies between each origin and the light (0 < t < distance)."""
     blocked = np.zeros(directions.shape[1], dtype=bool)
-    for centre, r in zip(packed.centres, packed.radii):
-        # The shadow ray, walked backwards, starts at the light: the same cone filter.
-        rows = _cone_candidates(packed.light, directions, centre, r, sign=-1.0)
-        if rows is None:
-            rows = np.arange(directions.shape[1])
-        if rows.size == 0:
-            continue
-        f = (_columns(origins, rows) - centre[:, None]).T
-        _, t1, t2, _ = ray_sphere_roots(f, _columns(directions, rows).T, r)
-        with np.errstate(invalid="ignore"):
-            # The segment (0, distance) overlaps the interval [t1, t2] inside the sphere.
-            blocked[rows] |= (t2 > 0) & (t1 < distances[rows])
+    pairs = None
+    if accelerate and len(packed.radii) >= CULL_FROM_SPHERES:
+        # Walked backwards, every shadow ray leaves the light along −d̂: one apex.
+        pairs = candidate_pairs(packed.light, -directions, packed.centres, packed.radii,
+                                _scale(origins, packed.light, packed.centres))
+    if pairs is not None:
+        rays, spheres = pairs
+        if rays.size:
+            f = np.take(origins, rays, axis=1).T - packed.centres[spheres]
+            _, t1, t2, _ = ray_sphere_roots(f, np.take(directions, rays, axis=1).T,
+                                            packed.radii[spheres])
+            with np.errstate(invalid="ignore"):
+                blocked[rays[(t2 > 0) & (t1 < distances[rays])]] = True
+    else:
+        for centre, r in zip(packed.centres, packed.radii):
+            # The shadow ray, walked backwards, starts at the light: the same cone filter.
+            rows = (_cone_candidates(packed.light, directions, centre, r, sign=-1.0)
+                    if accelerate else None)
+            if rows is None:
+                rows = np.arange(directions.shape[1])
+            if rows.size == 0:
+                continue
+            f = (_columns(origins, rows) - centre[:, None]).T
+            _, t1, t2, _ = ray_sphere_roots(f, _columns(directions, rows).T, r)
+            with np.errstate(invalid="ignore"):
+                # The segment (0, distance) overlaps the interval [t1, t2] inside the sphere.
+                blocked[rows] |= (t2 > 0) & (t1 < distances[rows])
     for normal, D in zip(packed.plane_normals, packed.plane_D):
         with np.errstate(divide="ignore", invalid="ignore"):
             t = ray_plane_parameter(origins.T, directions.T, normal, D)
@@ -612,7 +699,8 @@ def _albedo(packed: _Packed, points, index):
     return colours
 
 
-def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float):
+def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float,
+           accelerate: bool = True):
     """Lambert: colour·(ambient + (1 − ambient)·intensity·max(0, n̂·l̂)), 0 in shadow."""
     to_light = packed.light[:, None] - points
     distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
@@ -625,18 +713,20 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float
         origins = _columns(points, lit) + offset * _columns(normals, lit)
         shadow_to_light = packed.light[:, None] - origins
         shadow_distances = np.sqrt(np.einsum("ij,ij->j", shadow_to_light, shadow_to_light))
-        blocked = _blocked(packed, origins, shadow_to_light / shadow_distances, shadow_distances)
+        blocked = _blocked(packed, origins, shadow_to_light / shadow_distances, shadow_distances,
+                           accelerate)
         brightness[lit[blocked]] = 0.0
     light = packed.ambient + (1.0 - packed.ambient) * packed.intensity * brightness
     shaded = _albedo(packed, points, index) * light
     return np.where(hit, shaded, packed.background[:, None])
 
 
-def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool, offset: float):
+def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool, offset: float,
+                 accelerate: bool = True):
     """The colour seen along each ray, shape (3, n)."""
-    t, index = _nearest(packed, origins, directions, 0.0)
+    t, index = _nearest(packed, origins, directions, 0.0, accelerate)
     points, normals = _surface(packed, origins, directions, np.where(index >= 0, t, 0.0), index)
-    colour = _shade(packed, points, normals, index, shadows, offset)
+    colour = _shade(packed, points, normals, index, shadows, offset, accelerate)
     if bounce:
         mirror = packed.mirrors[index]
         rows = np.flatnonzero(mirror > 0)
@@ -646,7 +736,7 @@ def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bo
             n = _columns(normals, rows)
             reflected = d - 2.0 * np.einsum("ij,ij->j", d, n) * n
             start = _columns(points, rows) + offset * n
-            seen = _render_rays(packed, start, reflected, shadows, False, offset)
+            seen = _render_rays(packed, start, reflected, shadows, False, offset, accelerate)
             weight = mirror[rows]
             for axis in range(3):
                 colour[axis, rows] = (1.0 - weight) * colour[axis, rows] + weight * seen[axis]
@@ -713,7 +803,8 @@ class Hits(NamedTuple):
     normals: NDArray[np.float64]
 
 
-def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) -> Hits:
+def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
+          accelerate: bool = True) -> Hits:
     """Shoot one primary ray per pixel and return what each sees first (depth, normals).
 
     Examples
@@ -735,7 +826,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) 
     origin = frame.E.reshape(3, 1)
 
     def work(rows, directions):
-        t, index = _nearest(packed, origin, directions, 0.0)
+        t, index = _nearest(packed, origin, directions, 0.0, accelerate)
         points, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
         points = np.where(index >= 0, points, np.nan)
         t_image[rows] = t.reshape(-1, width)
@@ -749,7 +840,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS) 
 
 def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounce: bool = True,
            shadow_offset: float | None = None, tile_rays: int = TILE_RAYS,
-           workers: int = 1) -> NDArray[np.float64]:
+           workers: int = 1, accelerate: bool = True) -> NDArray[np.float64]:
     """Ray-trace the scene: an image of shape (height, width, 3), floats in [0, 1].
 
     Parameters
@@ -767,6 +858,10 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
         About how many rays are traced at once; bounds the memory used.
     workers : int
         Threads that trace tiles side by side (the image is the same for any number).
+    accelerate : bool
+        Cull before testing: each ray is tested only against the spheres it can meet
+        (:mod:`course.culling`). False tests every ray against every sphere; the
+        image is the same to the last bit, only slower.
 
     Returns
     -------
@@ -783,7 +878,7 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     origin = frame.E.reshape(3, 1)
 
     def work(rows, directions):
-        colour = _render_rays(packed, origin, directions, shadows, bounce, offset)
+        colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate)
         image[rows] = colour.T.reshape(-1, width, 3)
 
     _for_each_tile(work, frame, width, height, tile_rays, workers)
