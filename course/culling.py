@@ -27,9 +27,9 @@ along d̂ crosses that screen at
 3. **Pairs.** Each sphere is paired with the rays of the cells of its rectangle.
 
 A sphere that reaches the plane through the apex parallel to the screen (c·â ≤ R) has
-no bounded rectangle: it is paired with every ray. Bundles whose rays spread further
-than ``MAX_ANGLE_FROM_AXIS`` from the axis are not culled (the caller tests every
-pair). The sphere's radius is widened by the tangent tolerance and by rounding, so a
+no bounded rectangle: it is paired with every ray. Rays that spread further than
+``MAX_ANGLE_FROM_AXIS`` from their mean direction get six screens instead, on the
+faces of a cube around the apex, as in a cube map. The sphere's radius is widened by the tangent tolerance and by rounding, so a
 ray that the exact test would report as grazing is never dropped.
 
 This is a two-level spatial index, flat and vectorised (one NumPy pass per step,
@@ -42,13 +42,17 @@ Used by :mod:`course.raytrace` (notebook 07, "Many spheres").
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from course.tolerances import TOL
 
-__all__ = ["MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "candidate_pairs"]
+__all__ = [
+    "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
+    "candidate_pairs", "cluster_spheres", "pairs_near_rays",
+]
 
 #: The widest angle between a ray and its bundle's axis that the screen of the apex
 #: can hold: at 60° a cell on the screen is 4× wider than at the axis, still small.
@@ -92,6 +96,9 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
                     scale: float = 1.0):
     """The (ray, sphere) pairs that can meet, for rays that leave one apex.
 
+    Only hits in front of the apex count (t > 0 along the ray): a sphere entirely
+    behind the apex is paired with no ray.
+
     Parameters
     ----------
     apex : (3,) float
@@ -108,15 +115,14 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
 
     Returns
     -------
-    rays, spheres : (M,) int, or None
+    rays, spheres : (M,) int
         Pair i is ray ``rays[i]`` and sphere ``spheres[i]``. Every pair the exact test
-        would report as a hit is among them. None when the rays spread too wide to cull
-        (then every pair must be tested).
+        would report as a hit in front of the apex is among them.
 
     Examples
     --------
-    Rays along −z from the origin, over a 3° fan, and two spheres: one straight ahead,
-    one far to the side. Only the first is paired, and with the rays near the middle:
+    Rays along −z from the origin, over a 6° fan, and two spheres: one straight ahead,
+    one far to the side. Only the first is paired, and only with the rays near the middle:
 
     >>> angles = np.linspace(-0.05, 0.05, 101)
     >>> d = np.stack([np.sin(angles), np.zeros(101), -np.cos(angles)])
@@ -126,17 +132,36 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
     ([0], True)
     """
     count = directions.shape[1]
-    empty = (np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp))
     if count == 0 or len(radii) == 0:
-        return empty
+        return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
     axis = directions.sum(axis=1)
     axis_length = float(np.sqrt(axis @ axis))
-    if not axis_length > 0:
-        return None
-    axis /= axis_length
+    if axis_length > 0:
+        axis /= axis_length
+        if np.min(axis @ directions) >= math.cos(MAX_ANGLE_FROM_AXIS):
+            return _grid_pairs(apex, directions, np.arange(count), axis, centres, radii, scale)
+    # Rays in every direction: one screen per face of a cube around the apex (each ray
+    # on the face its largest component points to, at most 54.7° from the face's axis).
+    face_axis = np.argmax(np.abs(directions), axis=0)
+    face_sign = np.take_along_axis(directions, face_axis[None], axis=0)[0] > 0
+    found = []
+    for axis_number in range(3):
+        for positive in (False, True):
+            members = np.flatnonzero((face_axis == axis_number) & (face_sign == positive))
+            if members.size:
+                axis = np.zeros(3)
+                axis[axis_number] = 1.0 if positive else -1.0
+                rays, spheres = _grid_pairs(apex, np.take(directions, members, axis=1), members,
+                                            axis, centres, radii, scale)
+                found.append((rays, spheres))
+    return (np.concatenate([rays for rays, _ in found]),
+            np.concatenate([spheres for _, spheres in found]))
+
+
+def _grid_pairs(apex, directions, ray_ids, axis, centres, radii, scale):
+    """candidate_pairs for rays within MAX_ANGLE_FROM_AXIS of ``axis``; rays numbered by ray_ids."""
+    count = directions.shape[1]
     depth = axis @ directions
-    if not np.min(depth) >= math.cos(MAX_ANGLE_FROM_AXIS):
-        return None
     helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     right = np.cross(axis, helper)
     right /= np.sqrt(right @ right)
@@ -196,10 +221,119 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
     cell = ((first_row[owner] + local // widths[owner]) * columns
             + first_column[owner] + local % widths[owner])
     in_cell = cell_counts[cell]
-    rays = by_cell[_spread(cell_starts[cell], in_cell)]
+    rays = ray_ids[by_cell[_spread(cell_starts[cell], in_cell)]]
     spheres = np.repeat(bounded[owner], in_cell)
     around = np.flatnonzero(everywhere & ~behind)
     if around.size:
-        rays = np.concatenate([rays, np.tile(np.arange(count), around.size)])
+        rays = np.concatenate([rays, np.tile(ray_ids, around.size)])
         spheres = np.concatenate([spheres, np.repeat(around, count)])
     return rays, spheres
+
+
+class SphereClusters(NamedTuple):
+    """Spheres in groups of neighbours, each group inside one bounding sphere.
+
+    Attributes
+    ----------
+    centres, radii : (G, 3) float and (G,) float
+        The bounding sphere of each group: every sphere of the group lies inside it.
+    members : (S,) int
+        The sphere numbers, group after group.
+    starts, counts : (G,) int
+        Group g is ``members[starts[g]:starts[g] + counts[g]]``.
+    """
+
+    centres: NDArray[np.float64]
+    radii: NDArray[np.float64]
+    members: NDArray[np.intp]
+    starts: NDArray[np.intp]
+    counts: NDArray[np.intp]
+
+
+#: Spheres per group of :func:`cluster_spheres`: about √S for a thousand spheres.
+SPHERES_PER_CLUSTER = 32
+
+
+def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
+                    per_cluster: int = SPHERES_PER_CLUSTER) -> SphereClusters:
+    """Group the spheres by halving the set along its longest side until groups are small.
+
+    This is the top of a bounding-volume hierarchy, cut off after a few levels: a ray
+    that misses a group's bounding sphere misses all its spheres.
+    """
+    groups = [np.arange(len(radii))]
+    done = []
+    while groups:
+        group = groups.pop()
+        if len(group) <= per_cluster:
+            done.append(group)
+            continue
+        points = centres[group]
+        longest = int(np.argmax(points.max(axis=0) - points.min(axis=0)))
+        order = group[np.argsort(points[:, longest], kind="stable")]
+        half = len(order) // 2
+        groups += [order[:half], order[half:]]
+    bound_centres = np.array([centres[g].mean(axis=0) for g in done]).reshape(-1, 3)
+    bound_radii = np.array([np.max(np.sqrt(np.sum((centres[g] - c) ** 2, axis=1)) + radii[g])
+                            for g, c in zip(done, bound_centres)])
+    counts = np.array([len(g) for g in done], dtype=np.intp)
+    members = np.concatenate(done) if done else np.empty(0, dtype=np.intp)
+    return SphereClusters(bound_centres, bound_radii, members, np.cumsum(counts) - counts, counts)
+
+
+#: Pairs tested at once by :func:`pairs_near_rays`: bounds its (G, n) temporaries at 8 MB.
+_PAIRS_PER_BLOCK = 1 << 20
+
+
+def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64],
+                    clusters: SphereClusters, scale: float = 1.0):
+    """The (ray, sphere) pairs that can meet, for rays with origins of their own.
+
+    Mirror rays leave from many points, so there is no apex to put a screen in front
+    of. Instead the spheres are grouped (:func:`cluster_spheres`) and every ray is
+    first tested against each group's bounding sphere, with matrix products (BLAS) in
+    place of a Python loop: the squared distance at which the ray passes the bound's
+    centre, |f|² − (f·d̂)² with f = origin − centre, must be at most R², and the bound
+    must not lie entirely behind the origin (f·d̂ ≤ R). A ray is then paired with
+    every sphere of the groups it can meet. The margins are far above the rounding of
+    that shortcut, so no hit is dropped.
+
+    Parameters
+    ----------
+    origins, directions : (3, N) float
+        Origin and unit direction of every ray, one column per ray.
+    clusters : SphereClusters
+    scale : float
+        The size of the coordinates involved, at least 1.
+
+    Returns
+    -------
+    rays, spheres : (M,) int
+        As :func:`candidate_pairs`: every pair the exact test would report as a hit in
+        front of the origin is among them.
+    """
+    count = directions.shape[1]
+    found_rays, found_groups = [np.empty(0, dtype=np.intp)], [np.empty(0, dtype=np.intp)]
+    centres, radii = clusters.centres, clusters.radii
+    if count == 0 or len(radii) == 0:
+        return found_rays[0], found_rays[0]
+    centre_squares = np.einsum("ij,ij->i", centres, centres)
+    # Rounding of |f|² − (f·d̂)² from these products is a few ulp of (|origin| + |centre|)²;
+    # 1e-12 of it is far above that and far below any radius drawn on purpose.
+    slack = 1e-12 * (scale * scale + centre_squares)
+    reach = radii * (1.0 + TOL.tangent) + 1e-12 * scale
+    reach_squared = reach * reach
+    block = max(1, _PAIRS_PER_BLOCK // len(radii))
+    for start in range(0, count, block):
+        o = origins[:, start:start + block]
+        d = directions[:, start:start + block]
+        along = np.einsum("ij,ij->j", o, d) - centres @ d                      # f·d̂, (G, n)
+        f_squared = np.einsum("ij,ij->j", o, o) - 2.0 * (centres @ o) + centre_squares[:, None]
+        near = f_squared - along * along <= (reach_squared + slack)[:, None]
+        near &= along <= (reach + np.sqrt(slack))[:, None]
+        groups, rays = np.nonzero(near)
+        found_rays.append(rays + start)
+        found_groups.append(groups)
+    rays, groups = np.concatenate(found_rays), np.concatenate(found_groups)
+    sizes = clusters.counts[groups]
+    return np.repeat(rays, sizes), clusters.members[_spread(clusters.starts[groups], sizes)]

@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from course.culling import candidate_pairs
+from course.culling import SphereClusters, candidate_pairs, cluster_spheres, pairs_near_rays
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import TOL
 
@@ -419,6 +419,7 @@ class _Packed(NamedTuple):
     ambient: float
     background: NDArray[np.float64]
     offset: float
+    clusters: SphereClusters | None  # groups of neighbouring spheres, for mirror rays
 
 
 def _pack(scene: Scene) -> _Packed:
@@ -447,7 +448,8 @@ def _pack(scene: Scene) -> _Packed:
     return _Packed(centres, radii, plane_normals, plane_D, plane_unit_normals, colours, mirrors,
                    normal_centres, normal_scales, flat_normals, checkers, np.asarray(scene.light.position, dtype=float),
                    float(scene.light.intensity), float(scene.ambient),
-                   np.asarray(scene.background, dtype=float), float(scene.shadow_offset))
+                   np.asarray(scene.background, dtype=float), float(scene.shadow_offset),
+                   cluster_spheres(centres, radii) if len(radii) >= CULL_FROM_SPHERES else None)
 
 
 def _plane_basis(unit_normal: NDArray[np.float64]):
@@ -542,9 +544,12 @@ def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: boo
     best_index = np.full(count, -1, dtype=np.intp)
     shared_origin = origins.shape[1] == 1
     pairs = None
-    if accelerate and shared_origin and t_min >= 0 and len(packed.radii) >= CULL_FROM_SPHERES:
-        pairs = candidate_pairs(origins[:, 0], directions, packed.centres, packed.radii,
-                                _scale(origins, packed.centres))
+    if accelerate and t_min >= 0 and len(packed.radii) >= CULL_FROM_SPHERES:
+        scale = _scale(origins, packed.centres)
+        if shared_origin:
+            pairs = candidate_pairs(origins[:, 0], directions, packed.centres, packed.radii, scale)
+        else:
+            pairs = pairs_near_rays(origins, directions, packed.clusters, scale)
     if pairs is not None:
         _nearest_of_pairs(packed, origins, directions, t_min, pairs, best_t, best_index)
     else:
@@ -582,7 +587,10 @@ def _nearest_of_pairs(packed: _Packed, origins, directions, t_min, pairs, best_t
     if rays.size == 0:
         return
     # The same arithmetic, element by element, as _sphere_entry for one sphere at a time.
-    f = origins[:, 0] - packed.centres[spheres]
+    if origins.shape[1] == 1:
+        f = origins[:, 0] - packed.centres[spheres]
+    else:
+        f = np.take(origins, rays, axis=1).T - packed.centres[spheres]
     _, t1, t2, _ = ray_sphere_roots(f, np.take(directions, rays, axis=1).T, packed.radii[spheres])
     with np.errstate(invalid="ignore"):
         t = np.where(t1 > t_min, t1, t2)
