@@ -835,12 +835,17 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
 
     def work(rows, directions):
         t, index = _nearest(packed, origin, directions, 0.0, accelerate)
-        points, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
-        points = np.where(index >= 0, points, np.nan)
+        _, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
         t_image[rows] = t.reshape(-1, width)
         index_image[rows] = index.reshape(-1, width)
-        points_image[rows] = points.T.reshape(-1, width, 3)
-        normals_image[rows] = normals.T.reshape(-1, width, 3)
+        # Written straight into the (n, 3) rows of the images (views), axis by axis.
+        point_rows = points_image[rows].reshape(-1, 3)
+        normal_rows = normals_image[rows].reshape(-1, 3)
+        for axis in range(3):
+            # E + t·v̂ as in _surface, with t = NaN where nothing is hit: NaN points there.
+            np.multiply(t, directions[axis], out=point_rows[:, axis])
+            point_rows[:, axis] += origin[axis]
+            normal_rows[:, axis] = normals[axis]
 
     _for_each_tile(work, frame, width, height, tile_rays, 1)
     return Hits(t_image, index_image, points_image, normals_image)
