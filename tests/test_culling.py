@@ -1,0 +1,146 @@
+"""Tests of course.culling and of the culled ray tracer: the same pictures, bit for bit.
+
+Culling may only drop (ray, sphere) pairs that cannot meet. The reference is the
+brute-force tracer (``accelerate=False``: every ray against every sphere) and, for the
+culling functions alone, the exact test of course.numeric run on every pair.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from course import culling
+from course import raytrace as rt
+from course.numeric import ray_sphere_roots
+
+
+def _same_hits(first: rt.Hits, second: rt.Hits) -> bool:
+    return all(np.array_equal(a, b, equal_nan=True) for a, b in zip(first, second))
+
+
+def scattered_scene(seed: int, count: int, light=(-4.0, 6.0, 5.0)) -> rt.Scene:
+    """Spheres all around the camera: in front, beside, behind, straddling its plane, big and
+    small, some of them mirrors; the light may sit among them."""
+    rng = np.random.default_rng(seed)
+    camera = rt.Camera(E=(0.0, 1.6, 6.0), screen=(0.0, 0.0, 1.0, -5.0), width=1.6)
+    centres = rng.uniform([-6.0, -1.0, -8.0], [6.0, 5.0, 9.0], (count, 3))
+    radii = rng.uniform(0.02, 0.8, count)
+    spheres = [rt.Sphere(centre=tuple(c), r=float(r), colour=tuple(rng.uniform(0.1, 1.0, 3)),
+                         mirror=float(rng.choice([0.0, 0.0, 0.7])))
+               for c, r in zip(centres, radii)]
+    ground = rt.PlaneSurface(plane=(0.0, 1.0, 0.0, 1.0), colour=(0.8, 0.8, 0.7), checker=1.0,
+                             mirror=0.3)
+    return rt.Scene(camera=camera, light=rt.Light(position=light), spheres=spheres, planes=[ground])
+
+
+@pytest.mark.parametrize("count", [1, 8, 60, 400])
+def test_culled_trace_equals_brute_force_bit_for_bit_on_random_scenes(count):
+    scene = rt.many_spheres_scene(count, seed=count)
+    assert _same_hits(rt.trace(scene, 96, 54), rt.trace(scene, 96, 54, accelerate=False))
+
+
+@pytest.mark.parametrize("seed, light", [(1, (-4.0, 6.0, 5.0)), (2, (0.5, 1.5, 0.0)), (3, (0.0, 1.6, 4.0))],
+                         ids=["light-above", "light-among-the-spheres", "light-behind-the-camera"])
+def test_culled_render_equals_brute_force_bit_for_bit_with_spheres_all_around(seed, light):
+    scene = scattered_scene(seed, 120, light)
+    assert _same_hits(rt.trace(scene, 64, 36), rt.trace(scene, 64, 36, accelerate=False))
+    culled = rt.render(scene, 64, 36, tile_rays=700)
+    brute = rt.render(scene, 64, 36, tile_rays=700, accelerate=False)
+    assert np.array_equal(culled, brute)
+
+
+def test_culled_render_of_many_spheres_equals_brute_force_bit_for_bit():
+    scene = rt.many_spheres_scene(300, seed=7)
+    assert np.array_equal(rt.render(scene, 80, 45), rt.render(scene, 80, 45, accelerate=False))
+
+
+def test_few_spheres_take_the_per_sphere_path_and_still_agree():
+    scene = rt.lecture_scene()
+    assert len(scene.spheres) < rt.CULL_FROM_SPHERES
+    assert np.array_equal(rt.render(scene, 64, 36), rt.render(scene, 64, 36, accelerate=False))
+
+
+def _hitting_pairs(origins, directions, centres, radii):
+    """Every (ray, sphere) the exact test reports as a hit in front of the origin."""
+    pairs = set()
+    for k, (centre, r) in enumerate(zip(centres, radii)):
+        _, t1, t2, _ = ray_sphere_roots((origins - centre[:, None]).T, directions.T, r)
+        with np.errstate(invalid="ignore"):
+            pairs |= {(int(j), k) for j in np.flatnonzero(t2 > 0)}
+    return pairs
+
+
+def _random_rays(rng, count, spread):
+    axis = rng.normal(size=3)
+    directions = axis[:, None] / np.linalg.norm(axis) + spread * rng.normal(size=(3, count))
+    return directions / np.linalg.norm(directions, axis=0)
+
+
+@pytest.mark.parametrize("spread", [0.05, 0.5, 5.0], ids=["narrow", "wide", "every-direction"])
+@pytest.mark.parametrize("seed", range(4))
+def test_candidate_pairs_keep_every_pair_that_meets(seed, spread):
+    rng = np.random.default_rng(seed)
+    apex = rng.uniform(-2, 2, 3)
+    directions = _random_rays(rng, 3000, spread)
+    centres = apex + rng.uniform(-6, 6, (200, 3))
+    radii = rng.uniform(0.01, 1.0, 200)
+    rays, spheres = culling.candidate_pairs(apex, directions, centres, radii, scale=8.0)
+    expected = _hitting_pairs(apex[:, None], directions, centres, radii)
+    assert expected, "the scene should have hits"
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_candidate_pairs_keep_rays_that_graze_a_far_small_sphere():
+    # Rays built to pass the centre at exactly r: the exact test calls them hits.
+    rng = np.random.default_rng(5)
+    centre = np.array([0.0, 0.0, -1e4])
+    r = 1e-3
+    sideways = rng.normal(size=(3, 400))
+    sideways[2] = 0.0
+    sideways *= r / np.linalg.norm(sideways, axis=0)
+    directions = centre[:, None] + sideways
+    directions /= np.linalg.norm(directions, axis=0)
+    expected = _hitting_pairs(np.zeros((3, 1)), directions, centre[None], np.array([r]))
+    rays, _ = culling.candidate_pairs(np.zeros(3), directions, centre[None], np.array([r]), 1e4)
+    assert {j for j, _ in expected} <= set(rays.tolist())
+
+
+def test_candidate_pairs_skip_spheres_behind_the_apex_and_cull_most_pairs():
+    scene = rt.many_spheres_scene(1000)
+    directions = rt.primary_rays(scene.camera, 192, 108).reshape(-1, 3).T
+    centres = np.array([s.centre for s in scene.spheres])
+    radii = np.array([s.r for s in scene.spheres])
+    rays, _ = culling.candidate_pairs(np.asarray(scene.camera.E), directions, centres, radii, 8.0)
+    # Each sphere of radius 0.019 covers a few pixels; brute force would test 1000 per ray.
+    assert len(rays) < 0.05 * directions.shape[1] * len(radii)
+    behind = np.array([[0.0, 1.6, 20.0]])
+    none, _ = culling.candidate_pairs(np.asarray(scene.camera.E), directions, behind, np.array([1.0]))
+    assert none.size == 0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pairs_near_rays_keep_every_pair_that_meets(seed):
+    rng = np.random.default_rng(seed)
+    origins = rng.uniform(-5, 5, (3, 2000))
+    directions = _random_rays(rng, 2000, 3.0)
+    centres = rng.uniform(-6, 6, (150, 3))
+    radii = rng.uniform(0.01, 1.0, 150)
+    clusters = culling.cluster_spheres(centres, radii, per_cluster=8)
+    rays, spheres = culling.pairs_near_rays(origins, directions, clusters, scale=6.0)
+    expected = _hitting_pairs(origins, directions, centres, radii)
+    assert expected
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_clusters_hold_every_sphere_once_inside_their_bounds():
+    rng = np.random.default_rng(9)
+    centres = rng.uniform(-3, 3, (100, 3))
+    radii = rng.uniform(0.1, 0.5, 100)
+    clusters = culling.cluster_spheres(centres, radii, per_cluster=7)
+    assert sorted(clusters.members.tolist()) == list(range(100))
+    assert clusters.counts.max() <= 7
+    for g in range(len(clusters.radii)):
+        members = clusters.members[clusters.starts[g]:clusters.starts[g] + clusters.counts[g]]
+        reach = np.linalg.norm(centres[members] - clusters.centres[g], axis=1) + radii[members]
+        assert np.all(reach <= clusters.radii[g] * (1 + 1e-12))
