@@ -777,7 +777,27 @@ def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int):
         yield rows, directions
 
 
+#: One allocation of this size, made and dropped before the first tile (see _keep_tile_memory).
+_ALLOCATOR_HINT_BYTES = 31 << 20
+
+
+def _keep_tile_memory() -> None:
+    """Let the C allocator keep one tile's memory for the next tile, instead of returning it.
+
+    Each tile allocates and frees some 25 MB of NumPy temporaries. glibc's malloc (Linux)
+    gives freed memory at the top of its heap back to the system as soon as more than
+    twice its "mmap threshold" is free, so the next tile touches fresh pages again: a
+    1920×1080 render then takes ~100,000 page faults, about 40 % of its time, in a fresh
+    process and in a warm one alike. The threshold rises to the size of the largest block
+    glibc has mapped and freed, up to 32 MB; one untouched 31 MB array, created and
+    dropped, lifts it above a tile's working set, and the faults drop to a few hundred.
+    Elsewhere (Windows, macOS) it is one allocation that touches no page.
+    """
+    np.empty(_ALLOCATOR_HINT_BYTES, dtype=np.uint8)
+
+
 def _for_each_tile(work, frame, width, height, tile_rays, workers):
+    _keep_tile_memory()
     tiles = _tiles(frame, width, height, tile_rays)
     if workers <= 1:
         for rows, directions in tiles:
