@@ -51,13 +51,19 @@ from course import raytrace as rt  # noqa: E402
 
 
 def best_of(function, repeats: int):
-    """(best, spread) of ``repeats`` timed calls: spread = (worst − best)/best."""
-    times = []
+    """(best, spread, best CPU) of ``repeats`` timed calls: spread = (worst − best)/best.
+
+    The CPU time of this process (time.process_time) is printed beside the wall time:
+    on a shared machine the wall time also counts the time other programs held the
+    cores, the CPU time only this program's own work.
+    """
+    times, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         function()
         times.append(time.perf_counter() - start)
-    return min(times), (max(times) - min(times)) / min(times)
+        cpu.append(time.process_time() - start_cpu)
+    return min(times), (max(times) - min(times)) / min(times), min(cpu)
 
 
 def embree_scene(scene: rt.Scene, ground_half_size: float = 1000.0):
@@ -165,7 +171,8 @@ def main(argv: list[str] | None = None) -> int:
         row["render"] = best_of(lambda: rt.render(scene, width, height), max(1, repeats // 2))
         rows.append(row)
         print(f"  n = {count}: " + ", ".join(
-            f"{key} {value[0]:.3f} s (±{value[1]:.0%})" for key, value in row.items() if key != "n"),
+            f"{key} {value[0]:.3f} s (±{value[1]:.0%}, CPU {value[2]:.3f} s)"
+            for key, value in row.items() if key != "n"),
             flush=True)
 
     labels = [
@@ -176,20 +183,22 @@ def main(argv: list[str] | None = None) -> int:
         ("trimesh_first", "trimesh intersects_first (ids)"),
         ("render", "course.raytrace.render (shadows + bounce)"),
     ]
-    print()
-    print(f"| {width}×{height}, best of {repeats} (spread) | "
-          + " | ".join(f"n = {row['n']}" for row in rows) + " | growth 1→100 | growth 100→1000 |")
-    print("|---" * (len(rows) + 3) + "|")
-    for key, label in labels:
-        cells = [f"{row[key][0]:.3f} s (±{row[key][1]:.0%})" if key in row else "–" for row in rows]
-        by_n = {row["n"]: row[key][0] for row in rows if key in row}
-        early = f"n^{growth(1, by_n[1], 100, by_n[100]):.2f}" if 1 in by_n and 100 in by_n else "–"
-        late = f"n^{growth(100, by_n[100], 1000, by_n[1000]):.2f}" if 100 in by_n and 1000 in by_n else "–"
-        print(f"| {label} | " + " | ".join(cells) + f" | {early} | {late} |")
-    last = rows[-1]
-    print(f"\nat n = {last['n']}: trace / raw Embree output=1 = "
-          f"{last['trace'][0] / last['embree_1'][0]:.2f}, trace / ids only = "
-          f"{last['trace'][0] / last['embree_ids'][0]:.2f}")
+    for which, title in ((0, "wall time"), (2, "CPU time")):
+        print()
+        print(f"| {width}×{height}, {title}, best of {repeats}" + (" (spread)" if which == 0 else "")
+              + " | " + " | ".join(f"n = {row['n']}" for row in rows) + " | growth 1→100 | growth 100→1000 |")
+        print("|---" * (len(rows) + 3) + "|")
+        for key, label in labels:
+            cells = [(f"{row[key][0]:.3f} s (±{row[key][1]:.0%})" if which == 0 else f"{row[key][2]:.3f} s")
+                     if key in row else "–" for row in rows]
+            by_n = {row["n"]: row[key][which] for row in rows if key in row}
+            early = f"n^{growth(1, by_n[1], 100, by_n[100]):.2f}" if 1 in by_n and 100 in by_n else "–"
+            late = f"n^{growth(100, by_n[100], 1000, by_n[1000]):.2f}" if 100 in by_n and 1000 in by_n else "–"
+            print(f"| {label} | " + " | ".join(cells) + f" | {early} | {late} |")
+        last = rows[-1]
+        print(f"\nat n = {last['n']} ({title}): trace / raw Embree output=1 = "
+              f"{last['trace'][which] / last['embree_1'][which]:.2f}, trace / ids only = "
+              f"{last['trace'][which] / last['embree_ids'][which]:.2f}")
 
     print("\nfresh process vs warm (render, best over 3 processes; wall / CPU):")
     for count, name in ((0, "lecture scene"), (counts[-1], f"{counts[-1]} spheres")):
