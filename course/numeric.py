@@ -933,22 +933,9 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     else:
         d_rows = directions[0]
 
-    centre_scale = float(np.max(np.abs(centre_point)))
-    t1 = np.empty(count)
-    t2 = np.empty(count)
-    t_visible = np.empty(count)
-    discriminant = np.empty(count)
-    code = np.empty(count, dtype=np.intp)
-    P1 = np.empty((count, 3))
-    P2 = np.empty((count, 3))
-    # Blocks of rays small enough for their temporaries to stay in the CPU cache.
-    for start in range(0, count, _RAYS_PER_BLOCK):
-        block = slice(start, start + _RAYS_PER_BLOCK)
-        eye = eyes[0][0] if one_eye else eyes[0][block]
-        d_block = d_rows[block] if one_direction else _unit_rows(d_rows[block], "v", single, start)
-        _intersect_block(eye - centre_point, eye, d_block, radius, centre_scale,
-                         t1[block], t2[block], t_visible[block], discriminant[block],
-                         code[block], P1[block], P2[block])
+    d = d_rows if one_direction else _unit_rows(d_rows, "v", single)
+    eye = eyes[0][0] if one_eye else eyes[0]
+    code, t1, t2, P1, P2, t_visible, discriminant = ray_sphere_hits(eye, d, centre_point, radius)
     case = _CASE_NAMES[code]
     if single:
         return RaySphereIntersection(str(case[0]), float(t1[0]), float(t2[0]), P1[0], P2[0],
@@ -956,40 +943,104 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     return RaySphereIntersection(case, t1, t2, P1, P2, t_visible, discriminant)
 
 
-_RAYS_PER_BLOCK = 16384
+#: Rows whose largest coordinate lies outside [2⁻⁵⁰⁰, 2⁵⁰⁰] are rescaled before squaring.
+_SAFE_RANGE = (_SAFE_LOW, _SAFE_HIGH)
 
 
-def _intersect_block(f, eye, d, radius, centre_scale, t1, t2, t_visible, discriminant, code,
-                     P1, P2) -> None:
-    """intersect_ray_sphere for one block of rays, writing into the output slices."""
+def _power_of_two_units(f: NDArray[np.float64], r: float):
+    """Per row, a power of two near max(|f|, r) where that leaves the safe range, else 1; None if all safe.
+
+    Dividing by a power of two is exact, so a row computed in these units and scaled
+    back gives the same digits as one computed directly, without overflow or underflow.
+    """
+    size = np.maximum(np.max(np.abs(f), axis=-1), r)
+    unsafe = ~((size >= _SAFE_LOW) & (size <= _SAFE_HIGH))
+    if not np.any(unsafe):
+        return None
+    _, exponent = np.frexp(size)
+    return np.where(unsafe, np.ldexp(1.0, exponent), 1.0)
+
+
+def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: NDArray[np.float64],
+                    r: float):
+    """The body of :func:`intersect_ray_sphere` for checked rays, unchecked.
+
+    With f = E − (h, k, l): the roots of the lecture's quadratic from
+    :func:`ray_sphere_roots`; the case from Δ against the tangent band; the tangent
+    parameter −f·d̂ for grazing rays; P = E + t·v̂, moved onto the sphere as pbrt does,
+    P ← (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)|, so that a hit point lies on the
+    surface to a few ulp of r even when the eye is far away (E + t·v̂ alone rounds in
+    the eye's coordinates). Rays whose coordinates would overflow or underflow when
+    squared are computed in units of a power of two (exact) and scaled back.
+
+    Parameters
+    ----------
+    eye : (3,) or (N, 3) float
+        One eye for every ray, or one per ray.
+    d : (N, 3) float
+        Unit directions v̂.
+    centre : (3,) float
+    r : float
+
+    Returns
+    -------
+    code : (N,) int
+        0 none, 1 tangent, 2 two (an index into ("none", "tangent", "two")).
+    t1, t2, P1, P2, t_visible, discriminant
+        As :class:`RaySphereIntersection`; the discriminant b² − 4ac is inf where it
+        exceeds the float range (r above ~10¹⁵⁴), while t1, t2, P1 and P2 stay exact.
+    """
+    f = eye - centre
+    units = _power_of_two_units(f, r)
+    centre_scale = float(np.max(np.abs(centre)))
+    eye_scale = np.max(np.abs(eye), axis=-1)
+    radius = r
+    if units is not None:
+        f = f / (units[..., None] if f.ndim == 2 else units)
+        radius = r / units
+        centre_scale = centre_scale / units
+        eye_scale = eye_scale / units
     delta, near, far, _ = ray_sphere_roots(f, d, radius)
     # Rounding grows with the distance |f| and with the coordinates the ray was built from.
     fx, fy, fz = _components(f)
     f_length = np.sqrt(fx * fx + fy * fy + fz * fz)
-    eye_scale = np.max(np.abs(eye), axis=-1)
     input_scale = np.maximum(f_length, np.maximum(centre_scale, eye_scale))
     band = TOL.tangent * radius + TOL.rounding * input_scale
     # |miss distance − r| ≤ band, written for Δ = r² − miss²: −band(2r + band) ≤ Δ ≤ band(2r − band).
     two = delta > band * (2 * radius - band)
     tangent = (delta >= -band * (2 * radius + band)) & ~two
-    t1[:] = np.where(two, near, np.nan)
-    t2[:] = np.where(two, far, np.nan)
+    t1 = np.where(two, near, np.nan)
+    t2 = np.where(two, far, np.nan)
     if np.any(tangent):
         # Grazing rays: both roots collapse onto the closest approach t = −f·d̂.
-        grazing = d[tangent]
-        if f.ndim == 1:
-            closest = -(fx * grazing[:, 0] + fy * grazing[:, 1] + fz * grazing[:, 2])
-        else:
-            closest = -(fx[tangent] * grazing[:, 0] + fy[tangent] * grazing[:, 1]
-                        + fz[tangent] * grazing[:, 2])
-        t1[tangent] = closest
-        t2[tangent] = closest
-    code[:] = 2 * two + tangent
-    t_visible[:] = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
-    for axis in range(3):
-        np.multiply(t1, d[:, axis], out=P1[:, axis])
-        np.multiply(t2, d[:, axis], out=P2[:, axis])
-        P1[:, axis] += eye[..., axis]
-        P2[:, axis] += eye[..., axis]
-    discriminant[:] = 4.0 * delta
+        closest = -(fx * d[:, 0] + fy * d[:, 1] + fz * d[:, 2])
+        t1[tangent] = closest[tangent] if np.ndim(closest) else closest
+        t2[tangent] = t1[tangent]
+    discriminant = 4.0 * delta
+    if units is not None:
+        t1 *= units
+        t2 *= units
+        with np.errstate(over="ignore"):
+            # Twice by the unit, not once by its square (which may overflow to inf).
+            discriminant *= units
+            discriminant *= units
     discriminant[tangent] = 0.0
+    code = 2 * two + tangent
+    t_visible = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
+    P1 = _on_sphere(eye, t1, d, centre, r)
+    P2 = _on_sphere(eye, t2, d, centre, r)
+    return code, t1, t2, P1, P2, t_visible, discriminant
+
+
+def _on_sphere(eye, t, d, centre, r) -> NDArray[np.float64]:
+    """E + t·d̂, re-projected onto the sphere: (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)|."""
+    # P − (h, k, l) = (E − (h, k, l)) + t·d̂ in units of r: about 1 long, so squaring it
+    # neither overflows nor underflows whatever the size of the sphere.
+    offset = [(t * d[:, axis] + (eye[..., axis] - centre[axis])) / r for axis in range(3)]
+    length = np.sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2])
+    P = np.empty((len(t), 3))
+    for axis in range(3):
+        np.divide(offset[axis], length, out=P[:, axis])
+        P[:, axis] *= r
+        P[:, axis] += centre[axis]
+    return P
