@@ -34,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from course import _kernels  # noqa: E402
 from course.numeric import intersect_ray_sphere  # noqa: E402
 
 #: The goal: the analytic intersection at least this many times trimesh's throughput.
@@ -81,12 +82,22 @@ def run(width: int = 1920, height: int = 1080, repeats: int = 7, subdivisions: i
     mesh = trimesh.creation.icosphere(subdivisions=subdivisions, radius=radius)
     mesh.apply_translation(centre)
     intersector = RayMeshIntersector(mesh)
+    from embreex import rtcore_scene
+    from embreex.mesh_construction import TriangleMesh
+    embree = rtcore_scene.EmbreeScene()
+    TriangleMesh(scene=embree, vertices=mesh.vertices.astype(np.float32),
+                 indices=mesh.faces.astype(np.int32))
+    o32 = origins.astype(np.float32)
+    d32 = directions.astype(np.float32)
 
     methods: dict[str, Callable[[], object]] = {
         "numeric.intersect_ray_sphere": lambda: intersect_ray_sphere(eye, directions, centre, radius),
         "trimesh+embreex intersects_location":
             lambda: intersector.intersects_location(origins, directions, multiple_hits=False),
         "trimesh+embreex intersects_first": lambda: intersector.intersects_first(origins, directions),
+        "_kernels.intersect_rows (cache-blocked)": lambda: _kernels.intersect_rows(eye, directions, centre, radius),
+        "raw Embree run, ids only": lambda: embree.run(o32, d32),
+        "raw Embree run, output=1": lambda: embree.run(o32, d32, output=1),
     }
     for method in methods.values():  # warm-up: Embree builds its BVH on the first call
         method()
@@ -150,6 +161,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  ratio vs trimesh hit points (intersects_location): {result['ratio_location']:.2f}× "
           f"(goal ≥ {GOAL_RATIO:g}×: {verdict})")
     print(f"  ratio vs trimesh first triangle (intersects_first): {result['ratio_first']:.2f}×")
+    best = result["best_seconds"]
+    for name in ("numeric.intersect_ray_sphere", "_kernels.intersect_rows (cache-blocked)"):
+        print(f"  best of {args.repeats}: {name} / raw Embree output=1 = "
+              f"{best[name] / best['raw Embree run, output=1']:.2f}, / ids only = "
+              f"{best[name] / best['raw Embree run, ids only']:.2f}")
     print(f"  icosphere: {result['faces']} faces, sag up to {result['mesh_sag']:.2e} "
           f"(r = {result['radius']:g}); analytic hits: {result['hits']} "
           f"({result['hits'] / result['rays']:.0%} of the rays), rays the two disagree on "

@@ -479,7 +479,7 @@ def main(argv: list[str] | None = None) -> int:
         ("course.raytrace (exact, NumPy)", our_rate, ours["full"], "0 (exact)", "measured"),
         ("pure-Python loop (exact)", python["primary_rate"], python["full"], "0 (exact)",
          f"sampled {args.python_sample:,} pixels, extrapolated"),
-        (f"PyVista ray_trace (mesh, {len(mesh.faces):,} faces)", pyvista["primary_rate"],
+        (f"PyVista ray_trace, one Python call per ray (mesh, {len(mesh.faces):,} faces)", pyvista["primary_rate"],
          all_rays / pyvista["primary_rate"],
          f"{pv_worst:.1e} r, {pv_disagree}/{args.pyvista_sample} rays differ",
          f"sampled {args.pyvista_sample:,} rays, extrapolated; render = all rays at that rate"),
