@@ -13,8 +13,8 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 # In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer.
-SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace"]
-QUICK = {"ray_sphere", "raytrace"}
+SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "many_spheres"]
+QUICK = {"ray_sphere", "raytrace", "many_spheres"}
 
 
 def _load(name: str):
