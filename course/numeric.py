@@ -864,13 +864,17 @@ class RaySphereIntersection(NamedTuple):
     t1, t2 : float or (N,) float
         The roots t1 ≤ t2, distances along the unit v̂; equal when tangent, NaN when none.
     P1, P2 : (3,) or (N, 3) float
-        E + t1·v̂ and E + t2·v̂; NaN rows when none.
+        E + t1·v̂ and E + t2·v̂, moved onto the sphere along the normal (pbrt's
+        re-projection), so that they lie on its surface to an ulp or two of r however
+        far the eye; NaN rows when none.
     t_visible : float or (N,) float
         What the eye sees: the smallest t ≥ 0, i.e. t1, or t2 when the eye is inside the
         sphere; NaN when there is no intersection or the sphere is entirely behind the
         eye (then b² − 4ac > 0, yet nothing is visible).
     discriminant : float or (N,) float
-        b² − 4ac of the lecture's quadratic for the unit v̂ (a = 1), = 4Δ.
+        b² − 4ac of the lecture's quadratic for the unit v̂ (a = 1), = 4Δ; ±inf (or 0) where
+        it lies beyond the float range (a sphere of r above ~10¹⁵⁴ or below ~10⁻¹⁵⁴), while
+        the case, t1, t2, P1 and P2 stay right.
     """
 
     case: str | NDArray[np.str_]
@@ -922,8 +926,8 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     """
     centre_point, radius = _as_sphere(centre, r)
     eyes = _as_points(E, "E", what="the eye")
-    # The directions are normalised block by block below, while each block is in the
-    # CPU cache; here they are only checked for shape and finiteness.
+    # The directions are normalised below, once their count is known; here they are only
+    # checked for shape and finiteness.
     directions = _as_points(v, "v", what="a direction")
     count, single = _common_count(E=eyes, v=directions)
     one_eye = eyes[1]
