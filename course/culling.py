@@ -192,10 +192,13 @@ def _grid_pairs(apex, directions, ray_ids, axis, centres, radii, scale):
     side_u = offsets @ right
     side_v = offsets @ up
     ahead = offsets @ axis
-    distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
-    R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
-    everywhere = ahead <= R
-    behind = ahead < -R
+    with np.errstate(over="ignore", invalid="ignore"):
+        # Beyond ~1e154 the squares overflow: such a sphere is paired with every ray
+        # (comparisons with NaN are False, so it lands in "everywhere", never dropped).
+        distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
+        R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
+        everywhere = ~(ahead > R) | ~np.isfinite(R)
+        behind = ahead < -R
     bounded = np.flatnonzero(~everywhere)
     u_from, u_to = _tangent_bounds(side_u[bounded], ahead[bounded], R[bounded])
     v_from, v_to = _tangent_bounds(side_v[bounded], ahead[bounded], R[bounded])
@@ -274,8 +277,10 @@ def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
         half = len(order) // 2
         groups += [order[:half], order[half:]]
     bound_centres = np.array([centres[g].mean(axis=0) for g in done]).reshape(-1, 3)
-    bound_radii = np.array([np.max(np.sqrt(np.sum((centres[g] - c) ** 2, axis=1)) + radii[g])
-                            for g, c in zip(done, bound_centres)])
+    with np.errstate(over="ignore"):
+        # A group beyond ~1e154 gets an infinite bound: every ray is paired with it.
+        bound_radii = np.array([np.max(np.sqrt(np.sum((centres[g] - c) ** 2, axis=1)) + radii[g])
+                                for g, c in zip(done, bound_centres)])
     counts = np.array([len(g) for g in done], dtype=np.intp)
     members = np.concatenate(done) if done else np.empty(0, dtype=np.intp)
     return SphereClusters(bound_centres, bound_radii, members, np.cumsum(counts) - counts, counts)
@@ -317,20 +322,24 @@ def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64
     centres, radii = clusters.centres, clusters.radii
     if count == 0 or len(radii) == 0:
         return found_rays[0], found_rays[0]
-    centre_squares = np.einsum("ij,ij->i", centres, centres)
-    # Rounding of |f|² − (f·d̂)² from these products is a few ulp of (|origin| + |centre|)²;
-    # 1e-12 of it is far above that and far below any radius drawn on purpose.
-    slack = 1e-12 * (scale * scale + centre_squares)
-    reach = radii * (1.0 + TOL.tangent) + 1e-12 * scale
-    reach_squared = reach * reach
+    with np.errstate(over="ignore"):
+        centre_squares = np.einsum("ij,ij->i", centres, centres)
+        # Rounding of |f|² − (f·d̂)² from these products is a few ulp of (|origin| + |centre|)²;
+        # 1e-12 of it is far above that and far below any radius drawn on purpose.
+        slack = 1e-12 * (scale * scale + centre_squares)
+        reach = radii * (1.0 + TOL.tangent) + 1e-12 * scale
+        reach_squared = reach * reach
     block = max(1, _PAIRS_PER_BLOCK // len(radii))
     for start in range(0, count, block):
         o = origins[:, start:start + block]
         d = directions[:, start:start + block]
-        along = np.einsum("ij,ij->j", o, d) - centres @ d                      # f·d̂, (G, n)
-        f_squared = np.einsum("ij,ij->j", o, o) - 2.0 * (centres @ o) + centre_squares[:, None]
-        near = f_squared - along * along <= (reach_squared + slack)[:, None]
-        near &= along <= (reach + np.sqrt(slack))[:, None]
+        with np.errstate(over="ignore", invalid="ignore"):
+            along = np.einsum("ij,ij->j", o, d) - centres @ d                  # f·d̂, (G, n)
+            f_squared = np.einsum("ij,ij->j", o, o) - 2.0 * (centres @ o) + centre_squares[:, None]
+            # Written as "not far", so that a NaN from an overflow keeps the pair.
+            far = f_squared - along * along > (reach_squared + slack)[:, None]
+            far |= along > (reach + np.sqrt(slack))[:, None]
+        near = ~far
         groups, rays = np.nonzero(near)
         found_rays.append(rays + start)
         found_groups.append(groups)

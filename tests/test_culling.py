@@ -144,3 +144,20 @@ def test_clusters_hold_every_sphere_once_inside_their_bounds():
         members = clusters.members[clusters.starts[g]:clusters.starts[g] + clusters.counts[g]]
         reach = np.linalg.norm(centres[members] - clusters.centres[g], axis=1) + radii[members]
         assert np.all(reach <= clusters.radii[g] * (1 + 1e-12))
+
+
+def test_a_sphere_beyond_the_range_of_squares_is_never_culled_away():
+    # At 1e200 every square overflows; culling must then pair the sphere with every ray
+    # (and warn about nothing), so that the picture is still the brute-force one.
+    scene = rt.many_spheres_scene(20, seed=3)
+    scene.spheres.append(rt.Sphere(centre=(0.0, 1e200, -1e200), r=1e199))
+    # The ray–sphere test itself overflows there (in both paths alike); only culling is tested.
+    with np.errstate(over="ignore", invalid="ignore"):
+        assert _same_hits(rt.trace(scene, 48, 27), rt.trace(scene, 48, 27, accelerate=False))
+        assert np.array_equal(rt.render(scene, 48, 27), rt.render(scene, 48, 27, accelerate=False))
+    rays = rt.primary_rays(scene.camera, 48, 27).reshape(-1, 3).T
+    with np.errstate(all="raise"):
+        paired, spheres = culling.candidate_pairs(np.asarray(scene.camera.E), rays,
+                                                  np.array([s.centre for s in scene.spheres]),
+                                                  np.array([s.r for s in scene.spheres]), 1e200)
+    assert np.count_nonzero(spheres == 20) == rays.shape[1]
