@@ -6,7 +6,7 @@ intersector on an icosphere of the same centre and radius, asked for the first h
 point of every ray (``intersects_location(..., multiple_hits=False)``), and, for
 completeness, for the first triangle only (``intersects_first``). Both run on the same
 rays in the same process, interleaved, so that a busy machine slows both alike; the
-median of the repeats is reported, and the ratio of medians is the result.
+best of the repeats is reported with the spread, and the ratio of bests is the result.
 
 The analytic hits are exact (on the sphere up to rounding); the mesh's hits lie on
 flat triangles, up to r·(1 − cos(half the edge angle)) inside the sphere. The script
@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -61,10 +60,6 @@ def primary_rays(width: int, height: int, eye, centre, field_of_view_degrees: fl
     directions = forward + x[..., None] * right + y[..., None] * up
     directions = directions.reshape(-1, 3)
     return directions / np.linalg.norm(directions, axis=1)[:, None]
-
-
-def _median_seconds(timings: list[float]) -> float:
-    return statistics.median(timings)
 
 
 def run(width: int = 1920, height: int = 1080, repeats: int = 7, subdivisions: int = 5) -> dict:
@@ -119,13 +114,15 @@ def run(width: int = 1920, height: int = 1080, repeats: int = 7, subdivisions: i
 
     edge = mesh.edges_unique_length.max()
     half_angle = np.arcsin(min(1.0, edge / (2 * radius)))
-    seconds = {name: _median_seconds(values) for name, values in timings.items()}
+    # One statistic throughout the benchmarks: the best of the repeats, with the spread.
+    seconds = {name: min(values) for name, values in timings.items()}
     ours_seconds = seconds["numeric.intersect_ray_sphere"]
     return {
         "rays": count,
         "faces": len(mesh.faces),
         "seconds": seconds,
         "best_seconds": {name: min(values) for name, values in timings.items()},
+        "spread": {name: (max(values) - min(values)) / min(values) for name, values in timings.items()},
         "rays_per_second": {name: count / value for name, value in seconds.items()},
         "ratio_location": seconds["trimesh+embreex intersects_location"] / ours_seconds,
         "ratio_first": seconds["trimesh+embreex intersects_first"] / ours_seconds,
@@ -153,10 +150,10 @@ def main(argv: list[str] | None = None) -> int:
     result = run(args.width, args.height, args.repeats, args.subdivisions)
 
     print(f"ray-sphere: {result['rays']} primary rays ({args.width}×{args.height}), one sphere, "
-          f"median of {args.repeats} interleaved repeats")
+          f"best of {args.repeats} interleaved repeats (spread = (worst − best)/best)")
     for name, seconds in result["seconds"].items():
-        print(f"  {name:38s} {seconds * 1e3:8.1f} ms  {result['rays_per_second'][name] / 1e6:7.1f} M rays/s"
-              f"  (best {result['best_seconds'][name] * 1e3:.1f} ms)")
+        print(f"  {name:40s} {seconds * 1e3:8.1f} ms  {result['rays_per_second'][name] / 1e6:7.1f} M rays/s"
+              f"  (spread {result['spread'][name]:.0%})")
     verdict = "met" if result["ratio_location"] >= GOAL_RATIO else "MISSED"
     print(f"  ratio vs trimesh hit points (intersects_location): {result['ratio_location']:.2f}× "
           f"(goal ≥ {GOAL_RATIO:g}×: {verdict})")
