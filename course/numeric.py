@@ -1044,7 +1044,6 @@ def _on_sphere(eye, t, d, centre, r) -> NDArray[np.float64]:
     length = np.sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2])
     P = np.empty((len(t), 3))
     for axis in range(3):
-        np.divide(offset[axis], length, out=P[:, axis])
-        P[:, axis] *= r
-        P[:, axis] += centre[axis]
+        # Computed on contiguous (N,) arrays, then written once into the column.
+        P[:, axis] = (offset[axis] / length) * r + centre[axis]
     return P
