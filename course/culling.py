@@ -1,0 +1,348 @@
+"""Which sphere can which ray meet? Culling before the ray–sphere test.
+
+A ray tracer that tests every ray against every sphere does S·N tests for S spheres
+and N rays: a thousand spheres cost a thousand times one. Yet each small sphere covers
+only a few pixels. This module finds, before any ray–sphere test, the few (ray, sphere)
+pairs that *can* meet, so that the exact test of :func:`course.numeric.ray_sphere_roots`
+runs on those pairs only. The image stays the same to the last bit: a pair is dropped
+only when the sphere lies outside every direction the ray could take.
+
+The idea is the lecture's perspective projection, turned around. All rays of a bundle
+leave one apex (the camera E for primary rays, the light for shadow rays walked
+backwards). Put a screen at distance 1 in front of the apex, perpendicular to the
+bundle's mean direction â (the axis), with unit vectors right and up in it; a ray
+along d̂ crosses that screen at
+
+    (u, v) = (right·d̂, up·d̂) / (â·d̂).
+
+1. **Rays into cells.** A grid of cells over the (u, v) the rays take; every ray goes
+   into the cell its (u, v) falls in.
+2. **Spheres onto the screen.** A sphere with centre c (relative to the apex) and
+   radius R, seen from the apex, fills the cone of half-angle α with sin α = R/|c|. In
+   the plane spanned by â and right, its silhouette lies between the angles
+   atan2(c·right, c·â) ± α' (α' from the sphere's shadow on that plane, R and the
+   distance √((c·right)² + (c·â)²)), so every ray that meets it has u between the
+   tangents of those angles; likewise for v. That rectangle of cells holds every ray
+   that can meet the sphere.
+3. **Pairs.** Each sphere is paired with the rays of the cells of its rectangle.
+
+A sphere that reaches the plane through the apex parallel to the screen (c·â ≤ R) has
+no bounded rectangle: it is paired with every ray. Rays that spread further than
+``MAX_ANGLE_FROM_AXIS`` from their mean direction get six screens instead, on the
+faces of a cube around the apex, as in a cube map. The sphere's radius is widened by the tangent tolerance and by rounding, so a
+ray that the exact test would report as grazing is never dropped.
+
+This is a two-level spatial index, flat and vectorised (one NumPy pass per step,
+no loop over spheres or rays): the same broad phase / narrow phase split that a
+bounding-volume hierarchy (BVH) makes, specialised to rays that share an apex.
+
+Used by :mod:`course.raytrace` (notebook 07, "Many spheres").
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from course.tolerances import TOL
+
+__all__ = [
+    "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
+    "candidate_pairs", "cluster_spheres", "pairs_near_rays",
+]
+
+#: The widest angle between a ray and its bundle's axis that the screen of the apex
+#: can hold: at 60° a cell on the screen is 4× wider than at the axis, still small.
+MAX_ANGLE_FROM_AXIS = math.radians(60.0)
+
+#: Rays per cell of the grid, on average. Fewer cells cost less to fill; smaller cells
+#: pair a small sphere with fewer rays it misses. 16–64 measure alike.
+RAYS_PER_CELL = 32
+
+#: At most this many cells, so that a cell number fits in 16 bits (NumPy then sorts
+#: the rays by cell with a radix sort).
+_MAX_CELLS = 1 << 16
+
+
+def _spread(starts: NDArray[np.intp], counts: NDArray[np.intp]) -> NDArray[np.intp]:
+    """Concatenate the ranges starts[i], …, starts[i] + counts[i] − 1 in one pass."""
+    total = int(counts.sum())
+    if total == 0:
+        return np.empty(0, dtype=np.intp)
+    ends = np.cumsum(counts)
+    return np.arange(total) + np.repeat(starts - (ends - counts), counts)
+
+
+def _tangent_bounds(side: NDArray[np.float64], depth: NDArray[np.float64],
+                    R: NDArray[np.float64]):
+    """The range of side/depth over a sphere at (side, depth) of radius R, for depth > R.
+
+    The sphere's shadow on the plane (side, depth) is the disc of radius R around
+    (side, depth); the lines from the apex that touch it make the angles
+    atan2(side, depth) ± asin(R/ρ), ρ = √(side² + depth²), and side/depth is the
+    tangent of the angle. depth > R keeps both angles inside (−90°, 90°).
+    """
+    rho = np.hypot(side, depth)
+    middle = np.arctan2(side, depth)
+    half = np.arcsin(np.minimum(R / rho, 1.0))
+    return np.tan(middle - half), np.tan(middle + half)
+
+
+def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
+                    centres: NDArray[np.float64], radii: NDArray[np.float64],
+                    scale: float = 1.0):
+    """The (ray, sphere) pairs that can meet, for rays that leave one apex.
+
+    Only hits in front of the apex count (t > 0 along the ray): a sphere entirely
+    behind the apex is paired with no ray.
+
+    Parameters
+    ----------
+    apex : (3,) float
+        Where every ray starts (E for primary rays).
+    directions : (3, N) float
+        Unit directions d̂ of the rays, one column per ray.
+    centres : (S, 3) float
+        (h, k, l) of every sphere.
+    radii : (S,) float
+        r of every sphere.
+    scale : float
+        The size of the coordinates involved (largest absolute coordinate of the apex,
+        the centres and the rays' real origins, at least 1), for the rounding margin.
+
+    Returns
+    -------
+    rays, spheres : (M,) int
+        Pair i is ray ``rays[i]`` and sphere ``spheres[i]``. Every pair the exact test
+        would report as a hit in front of the apex is among them.
+
+    Examples
+    --------
+    Rays along −z from the origin, over a 6° fan, and two spheres: one straight ahead,
+    one far to the side. Only the first is paired, and only with the rays near the middle:
+
+    >>> angles = np.linspace(-0.05, 0.05, 101)
+    >>> d = np.stack([np.sin(angles), np.zeros(101), -np.cos(angles)])
+    >>> rays, spheres = candidate_pairs(np.zeros(3), d, np.array([[0, 0, -10], [8, 0, -1]]),
+    ...                                 np.array([0.1, 0.5]))
+    >>> sorted(set(spheres.tolist())), bool(0 < len(rays) < 101)
+    ([0], True)
+    """
+    count = directions.shape[1]
+    if count == 0 or len(radii) == 0:
+        return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
+    axis = directions.sum(axis=1)
+    axis_length = float(np.sqrt(axis @ axis))
+    if axis_length > 0:
+        axis /= axis_length
+        if np.min(axis @ directions) >= math.cos(MAX_ANGLE_FROM_AXIS):
+            return _grid_pairs(apex, directions, np.arange(count), axis, centres, radii, scale)
+    # Rays in every direction: one screen per face of a cube around the apex (each ray
+    # on the face its largest component points to, at most 54.7° from the face's axis).
+    face_axis = np.argmax(np.abs(directions), axis=0)
+    face_sign = np.take_along_axis(directions, face_axis[None], axis=0)[0] > 0
+    found = []
+    for axis_number in range(3):
+        for positive in (False, True):
+            members = np.flatnonzero((face_axis == axis_number) & (face_sign == positive))
+            if members.size:
+                axis = np.zeros(3)
+                axis[axis_number] = 1.0 if positive else -1.0
+                rays, spheres = _grid_pairs(apex, np.take(directions, members, axis=1), members,
+                                            axis, centres, radii, scale)
+                found.append((rays, spheres))
+    return (np.concatenate([rays for rays, _ in found]),
+            np.concatenate([spheres for _, spheres in found]))
+
+
+def _grid_pairs(apex, directions, ray_ids, axis, centres, radii, scale):
+    """candidate_pairs for rays within MAX_ANGLE_FROM_AXIS of ``axis``; rays numbered by ray_ids."""
+    count = directions.shape[1]
+    depth = axis @ directions
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    right = np.cross(axis, helper)
+    right /= np.sqrt(right @ right)
+    up = np.cross(axis, right)
+    u = (right @ directions) / depth
+    v = (up @ directions) / depth
+
+    # 1. Rays into cells: a grid over the (u, v) the rays take, cells about square.
+    u_low, u_high = float(u.min()), float(u.max())
+    v_low, v_high = float(v.min()), float(v.max())
+    cells = min(_MAX_CELLS, max(1, count // RAYS_PER_CELL))
+    u_extent = max(u_high - u_low, 1e-300)
+    v_extent = max(v_high - v_low, 1e-300)
+    columns = int(np.clip(round(math.sqrt(cells * u_extent / v_extent)), 1, cells))
+    rows = max(1, min(cells // columns, _MAX_CELLS // columns))
+    u_cell = u_extent / columns
+    v_cell = v_extent / rows
+    ray_column = np.minimum(((u - u_low) / u_cell).astype(np.intp), columns - 1)
+    ray_row = np.minimum(((v - v_low) / v_cell).astype(np.intp), rows - 1)
+    ray_cell = (ray_row * columns + ray_column).astype(np.uint16 if columns * rows <= _MAX_CELLS else np.intp)
+    by_cell = np.argsort(ray_cell, kind="stable")
+    cell_counts = np.bincount(ray_cell, minlength=columns * rows)
+    cell_starts = np.cumsum(cell_counts) - cell_counts
+
+    # 2. Spheres onto the screen. R covers the tangent band of the exact test and the
+    # rounding of the rays' directions and of the (u, v) above.
+    offsets = centres - apex
+    side_u = offsets @ right
+    side_v = offsets @ up
+    ahead = offsets @ axis
+    with np.errstate(over="ignore", invalid="ignore"):
+        # Beyond ~1e154 the squares overflow: such a sphere is paired with every ray
+        # (comparisons with NaN are False, so it lands in "everywhere", never dropped).
+        distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
+        R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
+        everywhere = ~(ahead > R) | ~np.isfinite(R)
+        behind = ahead < -R
+    bounded = np.flatnonzero(~everywhere)
+    u_from, u_to = _tangent_bounds(side_u[bounded], ahead[bounded], R[bounded])
+    v_from, v_to = _tangent_bounds(side_v[bounded], ahead[bounded], R[bounded])
+    # A margin far above the rounding of u and v (≈ 1e-16 relative) and far below a cell.
+    margin_u = 1e-9 * (1.0 + np.abs(u_from) + np.abs(u_to))
+    margin_v = 1e-9 * (1.0 + np.abs(v_from) + np.abs(v_to))
+    first_column = np.floor((u_from - margin_u - u_low) / u_cell)
+    last_column = np.floor((u_to + margin_u - u_low) / u_cell)
+    first_row = np.floor((v_from - margin_v - v_low) / v_cell)
+    last_row = np.floor((v_to + margin_v - v_low) / v_cell)
+    seen = (last_column >= 0) & (first_column <= columns - 1) & (last_row >= 0) & (first_row <= rows - 1)
+    bounded = bounded[seen]
+    first_column = np.clip(first_column[seen], 0, columns - 1).astype(np.intp)
+    last_column = np.clip(last_column[seen], 0, columns - 1).astype(np.intp)
+    first_row = np.clip(first_row[seen], 0, rows - 1).astype(np.intp)
+    last_row = np.clip(last_row[seen], 0, rows - 1).astype(np.intp)
+
+    # 3. Pairs: every cell of each sphere's rectangle, then every ray of each cell.
+    widths = last_column - first_column + 1
+    heights = last_row - first_row + 1
+    local = _spread(np.zeros(len(bounded), dtype=np.intp), widths * heights)
+    owner = np.repeat(np.arange(len(bounded)), widths * heights)
+    cell = ((first_row[owner] + local // widths[owner]) * columns
+            + first_column[owner] + local % widths[owner])
+    in_cell = cell_counts[cell]
+    rays = ray_ids[by_cell[_spread(cell_starts[cell], in_cell)]]
+    spheres = np.repeat(bounded[owner], in_cell)
+    around = np.flatnonzero(everywhere & ~behind)
+    if around.size:
+        rays = np.concatenate([rays, np.tile(ray_ids, around.size)])
+        spheres = np.concatenate([spheres, np.repeat(around, count)])
+    return rays, spheres
+
+
+class SphereClusters(NamedTuple):
+    """Spheres in groups of neighbours, each group inside one bounding sphere.
+
+    Attributes
+    ----------
+    centres, radii : (G, 3) float and (G,) float
+        The bounding sphere of each group: every sphere of the group lies inside it.
+    members : (S,) int
+        The sphere numbers, group after group.
+    starts, counts : (G,) int
+        Group g is ``members[starts[g]:starts[g] + counts[g]]``.
+    """
+
+    centres: NDArray[np.float64]
+    radii: NDArray[np.float64]
+    members: NDArray[np.intp]
+    starts: NDArray[np.intp]
+    counts: NDArray[np.intp]
+
+
+#: Spheres per group of :func:`cluster_spheres`: about √S for a thousand spheres.
+SPHERES_PER_CLUSTER = 32
+
+
+def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
+                    per_cluster: int = SPHERES_PER_CLUSTER) -> SphereClusters:
+    """Group the spheres by halving the set along its longest side until groups are small.
+
+    This is the top of a bounding-volume hierarchy, cut off after a few levels: a ray
+    that misses a group's bounding sphere misses all its spheres.
+    """
+    groups = [np.arange(len(radii))]
+    done = []
+    while groups:
+        group = groups.pop()
+        if len(group) <= per_cluster:
+            done.append(group)
+            continue
+        points = centres[group]
+        longest = int(np.argmax(points.max(axis=0) - points.min(axis=0)))
+        order = group[np.argsort(points[:, longest], kind="stable")]
+        half = len(order) // 2
+        groups += [order[:half], order[half:]]
+    bound_centres = np.array([centres[g].mean(axis=0) for g in done]).reshape(-1, 3)
+    with np.errstate(over="ignore"):
+        # A group beyond ~1e154 gets an infinite bound: every ray is paired with it.
+        bound_radii = np.array([np.max(np.sqrt(np.sum((centres[g] - c) ** 2, axis=1)) + radii[g])
+                                for g, c in zip(done, bound_centres)])
+    counts = np.array([len(g) for g in done], dtype=np.intp)
+    members = np.concatenate(done) if done else np.empty(0, dtype=np.intp)
+    return SphereClusters(bound_centres, bound_radii, members, np.cumsum(counts) - counts, counts)
+
+
+#: Pairs tested at once by :func:`pairs_near_rays`: bounds its (G, n) temporaries at 8 MB.
+_PAIRS_PER_BLOCK = 1 << 20
+
+
+def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64],
+                    clusters: SphereClusters, scale: float = 1.0):
+    """The (ray, sphere) pairs that can meet, for rays with origins of their own.
+
+    Mirror rays leave from many points, so there is no apex to put a screen in front
+    of. Instead the spheres are grouped (:func:`cluster_spheres`) and every ray is
+    first tested against each group's bounding sphere, with matrix products (BLAS) in
+    place of a Python loop: the squared distance at which the ray passes the bound's
+    centre, |f|² − (f·d̂)² with f = origin − centre, must be at most R², and the bound
+    must not lie entirely behind the origin (f·d̂ ≤ R). A ray is then paired with
+    every sphere of the groups it can meet. The margins are far above the rounding of
+    that shortcut, so no hit is dropped.
+
+    Parameters
+    ----------
+    origins, directions : (3, N) float
+        Origin and unit direction of every ray, one column per ray.
+    clusters : SphereClusters
+    scale : float
+        The size of the coordinates involved, at least 1.
+
+    Returns
+    -------
+    rays, spheres : (M,) int
+        As :func:`candidate_pairs`: every pair the exact test would report as a hit in
+        front of the origin is among them.
+    """
+    count = directions.shape[1]
+    found_rays, found_groups = [np.empty(0, dtype=np.intp)], [np.empty(0, dtype=np.intp)]
+    centres, radii = clusters.centres, clusters.radii
+    if count == 0 or len(radii) == 0:
+        return found_rays[0], found_rays[0]
+    with np.errstate(over="ignore"):
+        centre_squares = np.einsum("ij,ij->i", centres, centres)
+        # Rounding of |f|² − (f·d̂)² from these products is a few ulp of (|origin| + |centre|)²;
+        # 1e-12 of it is far above that and far below any radius drawn on purpose.
+        slack = 1e-12 * (scale * scale + centre_squares)
+        reach = radii * (1.0 + TOL.tangent) + 1e-12 * scale
+        reach_squared = reach * reach
+    block = max(1, _PAIRS_PER_BLOCK // len(radii))
+    for start in range(0, count, block):
+        o = origins[:, start:start + block]
+        d = directions[:, start:start + block]
+        with np.errstate(over="ignore", invalid="ignore"):
+            along = np.einsum("ij,ij->j", o, d) - centres @ d                  # f·d̂, (G, n)
+            f_squared = np.einsum("ij,ij->j", o, o) - 2.0 * (centres @ o) + centre_squares[:, None]
+            # Written as "not far", so that a NaN from an overflow keeps the pair.
+            far = f_squared - along * along > (reach_squared + slack)[:, None]
+            far |= along > (reach + np.sqrt(slack))[:, None]
+        near = ~far
+        groups, rays = np.nonzero(near)
+        found_rays.append(rays + start)
+        found_groups.append(groups)
+    rays, groups = np.concatenate(found_rays), np.concatenate(found_groups)
+    sizes = clusters.counts[groups]
+    return np.repeat(rays, sizes), clusters.members[_spread(clusters.starts[groups], sizes)]
