@@ -33,7 +33,6 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from course import _kernels  # noqa: E402
 from course.numeric import intersect_ray_sphere  # noqa: E402
 
 #: The goal: the analytic intersection at least this many times trimesh's throughput.
@@ -90,7 +89,6 @@ def run(width: int = 1920, height: int = 1080, repeats: int = 7, subdivisions: i
         "trimesh+embreex intersects_location":
             lambda: intersector.intersects_location(origins, directions, multiple_hits=False),
         "trimesh+embreex intersects_first": lambda: intersector.intersects_first(origins, directions),
-        "_kernels.intersect_rows (cache-blocked)": lambda: _kernels.intersect_rows(eye, directions, centre, radius),
         "raw Embree run, ids only": lambda: embree.run(o32, d32),
         "raw Embree run, output=1": lambda: embree.run(o32, d32, output=1),
     }
@@ -159,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
           f"(goal ≥ {GOAL_RATIO:g}×: {verdict})")
     print(f"  ratio vs trimesh first triangle (intersects_first): {result['ratio_first']:.2f}×")
     best = result["best_seconds"]
-    for name in ("numeric.intersect_ray_sphere", "_kernels.intersect_rows (cache-blocked)"):
+    for name in ("numeric.intersect_ray_sphere",):
         print(f"  best of {args.repeats}: {name} / raw Embree output=1 = "
               f"{best[name] / best['raw Embree run, output=1']:.2f}, / ids only = "
               f"{best[name] / best['raw Embree run, ids only']:.2f}")

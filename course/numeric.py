@@ -895,12 +895,41 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
 
     d = d_rows if one_direction else _unit_rows(d_rows, "v", single)
     eye = eyes[0][0] if one_eye else eyes[0]
-    code, t1, t2, P1, P2, t_visible, discriminant = ray_sphere_hits(eye, d, centre_point, radius)
+    code, t1, t2, P1, P2, t_visible, discriminant = _hits_block_by_block(eye, d, centre_point, radius)
     case = _CASE_NAMES[code]
     if single:
         return RaySphereIntersection(str(case[0]), float(t1[0]), float(t2[0]), P1[0], P2[0],
                                      float(t_visible[0]), float(discriminant[0]))
     return RaySphereIntersection(case, t1, t2, P1, P2, t_visible, discriminant)
+
+
+#: Rays per block in :func:`intersect_ray_sphere`. Each (n,) temporary of
+#: :func:`ray_sphere_hits` is then 128 KB and stays in the CPU cache; one pass over 1920×1080
+#: rays at once makes every temporary a 16 MB array in main memory and takes about twice as
+#: long (benchmarks/ray_sphere.py).
+RAYS_PER_BLOCK = 16384
+
+
+def _hits_block_by_block(eye: NDArray[np.float64], d: NDArray[np.float64],
+                         centre: NDArray[np.float64], r: float):
+    """:func:`ray_sphere_hits` on blocks of :data:`RAYS_PER_BLOCK` rays.
+
+    Each row's arithmetic is the same as in one pass over all rows, so the results are
+    the same to the last bit (tests/test_kernels.py); only the order in which memory is
+    touched differs.
+    """
+    count = len(d)
+    if count <= RAYS_PER_BLOCK:
+        return ray_sphere_hits(eye, d, centre, r)
+    results = None
+    for start in range(0, count, RAYS_PER_BLOCK):
+        rows = slice(start, start + RAYS_PER_BLOCK)
+        block = ray_sphere_hits(eye if eye.ndim == 1 else eye[rows], d[rows], centre, r)
+        if results is None:
+            results = [np.empty((count,) + part.shape[1:], dtype=part.dtype) for part in block]
+        for output, part in zip(results, block):
+            output[rows] = part
+    return results
 
 
 #: Rows whose largest coordinate lies outside [2⁻⁵⁰⁰, 2⁵⁰⁰] are rescaled before squaring.

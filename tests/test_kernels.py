@@ -1,5 +1,5 @@
-"""The tuned ray–sphere kernel (course._kernels) against the clear formula of course.numeric,
-bit for bit; and intersect_ray_sphere at every representable scale.
+"""intersect_ray_sphere block by block (course.numeric.RAYS_PER_BLOCK) against one pass of the
+clear formula over all rays, bit for bit; and intersect_ray_sphere at every representable scale.
 
 The expectations at extreme scales come from the hand-worked ×1 case: an eye 5 in front of
 the unit sphere, looking at its centre, meets it at t = 4 and t = 6 (P1 = (0, 0, −1),
@@ -12,13 +12,21 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from course import _kernels
+from course import numeric
 from course.numeric import intersect_ray_sphere
 
 
 def _same(first, second) -> bool:
     return all(np.array_equal(a, b) if np.asarray(a).dtype.kind == "U"
                else np.array_equal(a, b, equal_nan=True) for a, b in zip(first, second))
+
+
+def _one_pass(eye, d, centre, r):
+    """The clear formula over all rays at once: numeric.ray_sphere_hits in one call."""
+    code, t1, t2, P1, P2, t_visible, discriminant = numeric.ray_sphere_hits(
+        np.asarray(eye, dtype=float), d, np.asarray(centre, dtype=float), r)
+    case = np.array(["none", "tangent", "two"])[code]
+    return numeric.RaySphereIntersection(case, t1, t2, P1, P2, t_visible, discriminant)
 
 
 def _rays(seed: int, count: int, distance: float, r: float, grazing: bool, at_origin: bool = False):
@@ -48,21 +56,23 @@ def _exact_units(d):
                                          (4e-300, 1e-301)],
                          ids=["near", "far-small", "tiny", "huge", "subnormal-squares"])
 @pytest.mark.parametrize("grazing", [False, True], ids=["spread", "grazing"])
-def test_blocked_kernel_equals_the_clear_formula_bit_for_bit(distance, r, grazing):
+def test_blocked_kernel_equals_the_clear_formula_bit_for_bit(distance, r, grazing, monkeypatch):
     eye, d, centre, radius = _rays(1, 5000, distance, r, grazing)
-    clear = intersect_ray_sphere(eye, d, centre, radius)
-    blocked = _kernels.intersect_rows(eye, d, centre, radius, block=777)
+    clear = _one_pass(eye, d, centre, radius)
+    monkeypatch.setattr(numeric, "RAYS_PER_BLOCK", 777)
+    blocked = intersect_ray_sphere(eye, d, centre, radius)
     assert _same(clear, blocked)
     assert set(np.unique(clear.case)) >= ({"two", "none"} if not grazing else {"two"})
 
 
-def test_blocked_kernel_equals_the_clear_formula_with_one_eye_per_ray():
+def test_blocked_kernel_equals_the_clear_formula_with_one_eye_per_ray(monkeypatch):
     rng = np.random.default_rng(2)
     eyes = rng.uniform(-10, 10, (3000, 3))
     d = _exact_units(rng.normal(size=(3000, 3)))
     eyes = eyes[:len(d)]
-    clear = intersect_ray_sphere(eyes, d, [0.5, -0.2, 0.1], 3.0)
-    assert _same(clear, _kernels.intersect_rows(eyes, d, np.array([0.5, -0.2, 0.1]), 3.0, block=500))
+    clear = _one_pass(eyes, d, [0.5, -0.2, 0.1], 3.0)
+    monkeypatch.setattr(numeric, "RAYS_PER_BLOCK", 500)
+    assert _same(clear, intersect_ray_sphere(eyes, d, [0.5, -0.2, 0.1], 3.0))
 
 
 @pytest.mark.parametrize("s", [2.0 ** 530, 2.0 ** -1000, 2.0 ** -530], ids=["2^530", "2^-1000", "2^-530"])
