@@ -21,3 +21,29 @@ try:
         _hypothesis_settings.load_profile("ci")
 except ImportError:  # the test extra is not installed: no property tests to run
     pass
+
+
+def pytest_collection_modifyitems(config, items):
+    """Skip nbval on a generated exercise notebook somebody typed in (outside CI).
+
+    A student's answers make its outputs differ from the stored ones; the notebook is
+    kept as it is and reported (``python -m course.exercises check``). In CI an edited
+    generated notebook is a mistake, so it runs and fails as any other.
+    """
+    if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+        return
+    import pytest
+
+    from course import exercises
+
+    edited: dict[str, bool] = {}
+    for item in items:
+        path = str(item.path)
+        if not path.endswith(".ipynb") or "exercises" not in item.path.parts:
+            continue
+        if path not in edited:
+            edited[path] = exercises.edited_since_build(item.path)
+        if edited[path]:
+            item.add_marker(pytest.mark.skip(
+                reason=f"{item.path.name} was edited since it was built (your answers are kept); "
+                       "see python -m course.exercises check"))

@@ -49,9 +49,12 @@ from __future__ import annotations
 
 import argparse
 import copy
-import importlib.util
+import hashlib
+import json
 import re
+import shutil
 import sys
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,15 +62,29 @@ from pathlib import Path
 import nbformat
 
 __all__ = [
-    "ROOT", "SOURCE_DIR", "SOLUTIONS_DIR", "STUDENT_DIR",
-    "MarkerError", "student_version", "solution_version",
-    "build", "stale_notebooks", "main",
+    "ROOT", "SOURCE_DIR", "SOLUTIONS_DIR", "STUDENT_DIR", "MY_EXERCISES_DIR",
+    "MarkerError", "MissingFolderError", "EditedNotebookError",
+    "student_version", "solution_version", "build", "stale_notebooks", "edited_notebooks",
+    "edited_since_build", "copy_for_student", "main",
 ]
 
-ROOT = Path(__file__).resolve().parents[1]
+
+def _default_root() -> Path:
+    """The checkout this module is in; for an installed package, the current folder."""
+    checkout = Path(__file__).resolve().parents[1]
+    if (checkout / "exercises" / "source").is_dir() or not (Path.cwd() / "exercises").is_dir():
+        return checkout
+    return Path.cwd()
+
+
+ROOT = _default_root()
 SOURCE_DIR = ROOT / "exercises" / "source"
 SOLUTIONS_DIR = ROOT / "notebooks" / "exercises" / "solutions"
 STUDENT_DIR = ROOT / "notebooks" / "exercises" / "student"
+#: The student's own copies (``make lab`` makes them): never overwritten, not in git.
+MY_EXERCISES_DIR = ROOT / "notebooks" / "my_exercises"
+#: Notebook metadata in which ``build`` records the fingerprint of the cells it wrote.
+BUILD_RECORD_KEY = "course_exercises"
 
 HIDDEN_TESTS_TAG = "hidden-tests"
 ANSWER_PLACEHOLDER = "...  # your answer here"
@@ -189,45 +206,56 @@ def solution_version(source: nbformat.NotebookNode, name: str = "notebook") -> n
     return _version(source, name, student=False)
 
 
-def _sources(names: Sequence[str] = ()) -> list[Path]:
-    paths = sorted(SOURCE_DIR.glob("*.ipynb"))
+def _folders(source_dir: Path | None, solutions_dir: Path | None,
+             student_dir: Path | None) -> tuple[Path, Path, Path]:
+    # Read at call time, so that a changed ROOT (or SOURCE_DIR, …) is seen.
+    return (Path(source_dir) if source_dir is not None else SOURCE_DIR,
+            Path(solutions_dir) if solutions_dir is not None else SOLUTIONS_DIR,
+            Path(student_dir) if student_dir is not None else STUDENT_DIR)
+
+
+def _shown(path: Path) -> str:
+    """A path relative to the workbook's folder when it is inside it."""
+    try:
+        return str(path.relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
+def _sources(names: Sequence[str] = (), source_dir: Path | None = None) -> list[Path]:
+    """The exercise sources; a folder without any is an error, never "nothing to do"."""
+    source_dir = _folders(source_dir, None, None)[0]
+    paths = sorted(source_dir.glob("*.ipynb"))
+    if not paths:
+        raise MissingFolderError(
+            f"no exercise sources (*.ipynb) in {source_dir}: run this in the workbook's folder "
+            "(a git checkout; an installed package carries no notebooks), or name the folders "
+            "with --root or --source/--solutions/--student")
     if names:
         wanted = {Path(name).stem for name in names}
         unknown = wanted - {path.stem for path in paths}
         if unknown:
-            raise SystemExit(f"no exercise source named {', '.join(sorted(unknown))} in exercises/source/")
+            raise MissingFolderError(f"no exercise source named {', '.join(sorted(unknown))} "
+                                     f"in {_shown(source_dir)}")
         paths = [path for path in paths if path.stem in wanted]
     return paths
 
 
-def _generated(path: Path) -> dict[Path, nbformat.NotebookNode]:
-    source = nbformat.read(path, as_version=4)
-    return {
-        SOLUTIONS_DIR / path.name: solution_version(source, path.name),
-        STUDENT_DIR / path.name: student_version(source, path.name),
-    }
+class MissingFolderError(ValueError):
+    """The folders the command needs (the exercise sources) are not there."""
 
 
-def _execute(paths: Sequence[Path]) -> None:
-    """Run ``scripts/execute_notebooks.py`` on the paths: one way of storing outputs."""
-    script = ROOT / "scripts" / "execute_notebooks.py"
-    specification = importlib.util.spec_from_file_location("execute_notebooks", script)
-    module = importlib.util.module_from_spec(specification)
-    specification.loader.exec_module(module)
-    module.main([str(path) for path in paths])
+class EditedNotebookError(ValueError):
+    """``build`` would overwrite generated notebooks that somebody edited since."""
 
-
-def build(names: Sequence[str] = (), execute: bool = True) -> list[Path]:
-    """Write both versions of every (or every named) source; execute them unless told not to."""
-    written = []
-    for path in _sources(names):
-        for target, notebook in _generated(path).items():
-            target.parent.mkdir(parents=True, exist_ok=True)
-            nbformat.write(notebook, target)
-            written.append(target)
-    if execute and written:
-        _execute(written)
-    return written
+    def __init__(self, paths: Sequence[Path]):
+        self.paths = list(paths)
+        names = ", ".join(_shown(path) for path in self.paths)
+        super().__init__(
+            f"not overwriting {names}: edited since it was built (typed answers are kept). "
+            "Work in a copy (python -m course.exercises copy), or rebuild anyway with "
+            "`python -m course.exercises build --force`, which first keeps a backup in "
+            f"{_shown(_backup_dir(self.paths[0]))}")
 
 
 def _cells_signature(notebook: nbformat.NotebookNode) -> list[tuple[str, str, tuple[str, ...]]]:
@@ -235,25 +263,200 @@ def _cells_signature(notebook: nbformat.NotebookNode) -> list[tuple[str, str, tu
             for cell in notebook.cells]
 
 
-def stale_notebooks() -> list[str]:
-    """Why each committed generated notebook is stale; empty when all are up to date."""
-    problems = []
+def _fingerprint(notebook: nbformat.NotebookNode) -> str:
+    """A hash of the cells as a reader sees them (type, source, tags), outputs ignored."""
+    text = json.dumps(_cells_signature(notebook), ensure_ascii=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _record(notebook: nbformat.NotebookNode) -> str | None:
+    return (notebook.metadata.get(BUILD_RECORD_KEY) or {}).get("cells_sha256")
+
+
+def _generated(path: Path, solutions_dir: Path | None = None,
+               student_dir: Path | None = None) -> dict[Path, nbformat.NotebookNode]:
+    """Both versions of one source, each recording the fingerprint of its cells."""
+    _, solutions_dir, student_dir = _folders(None, solutions_dir, student_dir)
+    source = nbformat.read(path, as_version=4)
+    versions = {
+        solutions_dir / path.name: solution_version(source, path.name),
+        student_dir / path.name: student_version(source, path.name),
+    }
+    for notebook in versions.values():
+        notebook.metadata[BUILD_RECORD_KEY] = {"source": path.name,
+                                               "cells_sha256": _fingerprint(notebook)}
+    return versions
+
+
+def edited_since_build(path: Path | str) -> bool:
+    """Whether somebody changed the cells of a generated notebook since ``build`` wrote it.
+
+    ``build`` records a fingerprint of the cells (type, source, tags) it wrote in the
+    notebook's metadata; running the cells changes only outputs, typing an answer
+    changes a source. A notebook without that record counts as not edited.
+    """
+    notebook = nbformat.read(Path(path), as_version=4)
+    recorded = _record(notebook)
+    return recorded is not None and recorded != _fingerprint(notebook)
+
+
+def _backup_dir(target: Path) -> Path:
+    # Beside solutions/ and student/: open in JupyterLab, not run by nbval, not in git.
+    return target.parent.parent / "backups"
+
+
+def _back_up(target: Path) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    backup = _backup_dir(target) / f"{target.parent.name}-{target.stem}-{stamp}.ipynb"
+    backup.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(target, backup)
+    return backup
+
+
+def _execute(paths: Sequence[Path]) -> None:
+    """Store fresh outputs with ``course.execute``: one way of storing outputs."""
+    from course.execute import execute_notebook
+
+    for path in paths:
+        execute_notebook(path)
+
+
+def build(names: Sequence[str] = (), execute: bool = True, *, force: bool = False,
+          source_dir: Path | None = None, solutions_dir: Path | None = None,
+          student_dir: Path | None = None, log=None) -> list[Path]:
+    """Write both versions of every (or every named) source; execute them unless told not to.
+
+    A generated notebook that was edited since it was built (somebody typed in it) is
+    never overwritten silently: without ``force`` nothing is written and
+    :class:`EditedNotebookError` names the files; with ``force`` each is first copied to
+    ``notebooks/exercises/backups/``.
+
+    Returns
+    -------
+    list of Path
+        The notebooks written.
+    """
+    generated = {}
+    for path in _sources(names, source_dir):
+        generated.update(_generated(path, solutions_dir, student_dir))
+    edited = [target for target in generated if target.exists() and edited_since_build(target)]
+    if edited and not force:
+        raise EditedNotebookError(edited)
+    for target in edited:
+        backup = _back_up(target)
+        if log is not None:
+            log(f"kept {_shown(target)} as {_shown(backup)}")
+    written = []
+    for target, notebook in generated.items():
+        target.parent.mkdir(parents=True, exist_ok=True)
+        nbformat.write(notebook, target)
+        written.append(target)
+    if execute and written:
+        _execute(written)
+    return written
+
+
+def _compare(source_dir, solutions_dir, student_dir) -> tuple[list[str], list[str]]:
+    source_dir, solutions_dir, student_dir = _folders(source_dir, solutions_dir, student_dir)
+    stale, edited = [], []
     expected_paths = set()
-    for path in _sources():
-        for target, notebook in _generated(path).items():
+    for path in _sources(source_dir=source_dir):
+        for target, notebook in _generated(path, solutions_dir, student_dir).items():
             expected_paths.add(target)
-            shown = target.relative_to(ROOT)
+            shown = _shown(target)
             if not target.exists():
-                problems.append(f"{shown} is missing")
+                stale.append(f"{shown} is missing")
                 continue
             committed = nbformat.read(target, as_version=4)
-            if _cells_signature(committed) != _cells_signature(notebook):
-                problems.append(f"{shown} differs from its source {path.relative_to(ROOT)}")
-    for directory in (SOLUTIONS_DIR, STUDENT_DIR):
+            recorded, now = _record(committed), _fingerprint(committed)
+            expected = _record(notebook)
+            if recorded is None:
+                # Built before builds were recorded: stale and edited look alike.
+                if now != expected:
+                    stale.append(f"{shown} differs from its source {_shown(path)}")
+                continue
+            if recorded != expected:
+                stale.append(f"{shown} differs from its source {_shown(path)} "
+                             "(the source changed since it was built)")
+            if now != recorded:
+                edited.append(f"{shown} was edited since it was built (typed answers are kept)")
+    for directory in (solutions_dir, student_dir):
         for target in sorted(directory.glob("*.ipynb")):
             if target not in expected_paths:
-                problems.append(f"{target.relative_to(ROOT)} has no source in exercises/source/")
-    return problems
+                stale.append(f"{_shown(target)} has no source in {_shown(source_dir)}/")
+    return stale, edited
+
+
+def stale_notebooks(source_dir: Path | None = None, solutions_dir: Path | None = None,
+                    student_dir: Path | None = None) -> list[str]:
+    """Why each generated notebook is stale (its source changed); empty when none is.
+
+    A notebook that somebody edited is reported by :func:`edited_notebooks` instead.
+    """
+    return _compare(source_dir, solutions_dir, student_dir)[0]
+
+
+def edited_notebooks(source_dir: Path | None = None, solutions_dir: Path | None = None,
+                     student_dir: Path | None = None) -> list[str]:
+    """Each generated notebook whose cells were edited since ``build`` wrote it."""
+    return _compare(source_dir, solutions_dir, student_dir)[1]
+
+
+def copy_for_student(target_dir: Path | None = None, student_dir: Path | None = None) -> list[Path]:
+    """Copy the student notebooks into the student's own folder, never overwriting one.
+
+    ``make lab`` calls this: ``notebooks/my_exercises/`` (not in git, not run by the
+    tests, never written by ``build``) gets each student notebook it does not have yet.
+
+    Returns
+    -------
+    list of Path
+        The notebooks copied now; empty when the folder already had them all.
+    """
+    student_dir = _folders(None, None, student_dir)[2]
+    target_dir = Path(target_dir) if target_dir is not None else MY_EXERCISES_DIR
+    notebooks = sorted(student_dir.glob("*.ipynb"))
+    if not notebooks:
+        raise MissingFolderError(f"no student notebooks (*.ipynb) in {student_dir}: run "
+                                 "`python -m course.exercises build`, or name the folder with "
+                                 "--student")
+    copied = []
+    for notebook_path in notebooks:
+        target = target_dir / notebook_path.name
+        if target.exists():
+            continue
+        notebook = nbformat.read(notebook_path, as_version=4)
+        notebook.metadata.pop(BUILD_RECORD_KEY, None)  # the student's own now
+        target_dir.mkdir(parents=True, exist_ok=True)
+        # Exclusive creation: a notebook that appeared meanwhile is not overwritten.
+        with open(target, "x", encoding="utf-8") as output:
+            nbformat.write(notebook, output)
+        copied.append(target)
+    return copied
+
+
+def _folder_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--root", type=Path, help="the workbook's folder (default: the checkout "
+                        "this module is in, or else the current folder)")
+    parser.add_argument("--source", type=Path, help="folder of the sources (ROOT/exercises/source)")
+    parser.add_argument("--solutions", type=Path,
+                        help="folder of the solution notebooks (ROOT/notebooks/exercises/solutions)")
+    parser.add_argument("--student", type=Path,
+                        help="folder of the student notebooks (ROOT/notebooks/exercises/student)")
+
+
+def _resolve_folders(args) -> dict[str, Path]:
+    if args.root is None:
+        defaults = {"source_dir": SOURCE_DIR, "solutions_dir": SOLUTIONS_DIR,
+                    "student_dir": STUDENT_DIR}
+    else:
+        root = args.root.resolve()
+        defaults = {"source_dir": root / "exercises" / "source",
+                    "solutions_dir": root / "notebooks" / "exercises" / "solutions",
+                    "student_dir": root / "notebooks" / "exercises" / "student"}
+    given = {"source_dir": args.source, "solutions_dir": args.solutions,
+             "student_dir": args.student}
+    return {name: given[name] if given[name] is not None else defaults[name] for name in defaults}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -264,21 +467,50 @@ def main(argv: Sequence[str] | None = None) -> int:
     build_command.add_argument("names", nargs="*", help="sources to build, e.g. 01_point_onto_plane")
     build_command.add_argument("--no-execute", action="store_true",
                                help="write the notebooks without running them (no outputs)")
-    commands.add_parser("check", help="exit 1 when a generated notebook is stale")
+    build_command.add_argument("--force", action="store_true",
+                               help="also overwrite edited notebooks, after keeping a backup")
+    check_command = commands.add_parser(
+        "check", help="exit 1 when a generated notebook is stale or was edited")
+    copy_command = commands.add_parser(
+        "copy", help="copy the student notebooks to the student's own folder (never overwriting)")
+    copy_command.add_argument("--to", type=Path, help="the folder (default: notebooks/my_exercises)")
+    for command in (build_command, check_command, copy_command):
+        _folder_arguments(command)
     args = parser.parse_args(argv)
+    folders = _resolve_folders(args)
     try:
         if args.command == "build":
-            for path in build(args.names, execute=not args.no_execute):
-                print(f"wrote {path.relative_to(ROOT)}")
+            written = build(args.names, execute=not args.no_execute, force=args.force,
+                            log=print, **folders)
+            for path in written:
+                print(f"wrote {_shown(path)}")
             return 0
-        problems = stale_notebooks()
-    except MarkerError as problem:
+        if args.command == "copy":
+            target = args.to
+            if target is None:
+                target = folders["student_dir"].parent.parent / MY_EXERCISES_DIR.name
+            copied = copy_for_student(target, folders["student_dir"])
+            for path in copied:
+                print(f"copied {_shown(path)}")
+            print(f"your exercises: {_shown(target)} ({len(copied)} new, existing ones kept)")
+            return 0
+        stale, edited = _compare(**folders)
+    except EditedNotebookError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 1
+    except (MarkerError, MissingFolderError) as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
-    for problem in problems:
+    for problem in stale:
         print(f"stale: {problem}", file=sys.stderr)
-    if problems:
+    for problem in edited:
+        print(f"edited: {problem}", file=sys.stderr)
+    if stale:
         print("run `python -m course.exercises build` and commit the notebooks", file=sys.stderr)
+    if edited:
+        print("an edited notebook is not overwritten by `build` (use --force, which keeps a "
+              "backup); students work in notebooks/my_exercises/ instead", file=sys.stderr)
+    if stale or edited:
         return 1
     print("the student and solution notebooks are up to date")
     return 0

@@ -6,68 +6,62 @@ notebook or the code it calls, then commit the notebooks:
     .venv/bin/python scripts/execute_notebooks.py              # every notebook
     .venv/bin/python scripts/execute_notebooks.py notebooks/01_point_onto_plane.ipynb
 
+A notebook may also lie outside the checkout. Without arguments it runs every
+notebook under notebooks/ except the students' own copies (notebooks/my_exercises/)
+and the backups kept by ``python -m course.exercises build --force``.
+
 Cell timing metadata is not recorded and execution counts are renumbered from 1,
-so that re-running an unchanged notebook gives an unchanged file.
+so that re-running an unchanged notebook gives an unchanged file; the cells' sources
+(a student's typed answers included) are kept as they are. The work is done by
+``course.execute``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import time
 from pathlib import Path
 
-import nbformat
-from nbclient import NotebookClient
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the checkout's course package, also without an install
 
-# The same environment as the test run (tests/conftest.py): EGL without a display.
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+from course.execute import clean_metadata, execute_notebook  # noqa: E402
 
+__all__ = ["clean_metadata", "execute", "main"]
 
-def clean_metadata(notebook: nbformat.NotebookNode) -> None:
-    """Drop metadata that changes from run to run and means nothing to a reader."""
-    for cell in notebook.cells:
-        cell.metadata.pop("execution", None)
-        cell.metadata.pop("collapsed", None)
-        cell.metadata.pop("scrolled", None)
-    notebook.metadata.pop("widgets", None)
-    notebook.metadata["kernelspec"] = {
-        "display_name": "Python 3 (ipykernel)",
-        "language": "python",
-        "name": "python3",
-    }
+#: Folders under notebooks/ that hold people's own work, not the workbook's notebooks.
+NOT_THE_WORKBOOKS = ("my_exercises", "backups", ".ipynb_checkpoints")
 
 
 def execute(path: Path, timeout: int = 600) -> float:
-    notebook = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        notebook,
-        timeout=timeout,
-        kernel_name="python3",
-        record_timing=False,
-        resources={"metadata": {"path": str(path.parent)}},
-    )
-    start = time.perf_counter()
-    client.execute()
-    elapsed = time.perf_counter() - start
-    clean_metadata(notebook)
-    nbformat.write(notebook, path)
-    return elapsed
+    """Execute one notebook in place (see ``course.execute.execute_notebook``)."""
+    return execute_notebook(path, timeout)
+
+
+def _shown(path: Path) -> str:
+    """The path relative to the checkout when it is inside it, else as given."""
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("paths", nargs="*", type=Path)
     args = parser.parse_args(argv)
-    paths = args.paths or sorted((ROOT / "notebooks").glob("**/*.ipynb"))
-    paths = [p for p in paths if ".ipynb_checkpoints" not in p.parts]
+    if args.paths:
+        paths = list(args.paths)
+    else:
+        paths = [path for path in sorted((ROOT / "notebooks").glob("**/*.ipynb"))
+                 if not set(path.relative_to(ROOT).parts) & set(NOT_THE_WORKBOOKS)]
+    missing = [str(path) for path in paths if not path.is_file()]
+    if missing:
+        print(f"error: no notebook at {', '.join(missing)}", file=sys.stderr)
+        return 2
     for path in paths:
         elapsed = execute(path)
-        print(f"{elapsed:6.2f} s  {path.relative_to(ROOT) if path.is_absolute() else path}")
+        print(f"{elapsed:6.2f} s  {_shown(path)}")
     return 0
 
 
