@@ -14,6 +14,10 @@ and writes
   without a network;
 * ``site/index.html``: a page linking both for every notebook.
 
+The pages load nothing from the network: no favicon from vtk.js's site, no mermaid or
+MathJax from a CDN. The target folder must be new, empty, or one an earlier export
+made: a folder with other files in it is refused rather than overwritten.
+
 Which scene is a notebook's key scene: the notebook's metadata can name one of
 :data:`SCENES` (``"course": {"key_scene": "ray_sphere"}``); otherwise the first
 scene whose words all occur in the notebook's file name is taken
@@ -39,8 +43,8 @@ from pathlib import Path
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
-__all__ = ["KeyScene", "SCENES", "key_scene_for", "export_scene", "export_handout",
-           "build_site", "main"]
+__all__ = ["KeyScene", "SCENES", "SITE_MARKER", "key_scene_for", "export_scene",
+           "export_handout", "build_site", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -163,6 +167,15 @@ def key_scene_for(notebook_path: Path, metadata: dict | None = None) -> str | No
     return max(matches, key=lambda name: sum(len(w) for w in SCENES[name].words))
 
 
+#: The favicon URL template in trame-pyvista's inlined vtk.js viewer.
+_VTK_JS_FAVICON = re.compile(r"`https://kitware\.github\.io/vtk-js/icon/favicon-[^`]*`")
+
+#: nbconvert's template loads mermaid (diagrams in markdown) from a CDN in a module
+#: script; the notebooks have no diagrams, and the handouts load nothing from the network.
+_MERMAID_SCRIPT = re.compile(r"<script type=\"module\">(?:(?!</script>).)*?mermaid(?:(?!</script>).)*?</script>",
+                             re.DOTALL)
+
+
 def export_scene(plotter, path: Path, title: str) -> Path:
     """Write the plotter's scene as one self-contained vtk.js HTML file.
 
@@ -174,6 +187,12 @@ def export_scene(plotter, path: Path, title: str) -> Path:
     skip_vtk_wasm()
     plotter.render()
     page = plotter.trame.export_html(filename=None).read()
+    # vtk.js adds favicon links to its project's site when it loads: requests that fail
+    # offline and show as console errors. An empty data: icon loads nothing.
+    page, icons = _VTK_JS_FAVICON.subn('"data:,"', page)
+    if icons == 0 and "favicon" in page:
+        raise RuntimeError("the vtk.js viewer's favicon code changed: update _VTK_JS_FAVICON "
+                           "so that the exported figure loads nothing from the network")
     page = re.sub(r"<title>.*?</title>", f"<title>{html.escape(title)}</title>", page, count=1)
     # The viewer empties the page's body when it loads, so the caption is added after.
     text = json.dumps(f"{title}: drag to rotate, scroll to zoom")
@@ -226,6 +245,7 @@ def export_handout(notebook_path: Path, path: Path) -> Path:
     exporter = HTMLExporter(template_name="lab", mathjax_url=mathjax_url)
     body, _ = exporter.from_notebook_node(notebook)
     body = body.replace(f'<script src="{exporter.require_js_url}"></script>', "")
+    body, _ = _MERMAID_SCRIPT.subn("", body)
     # The template's own configuration block is written for MathJax 2 and does nothing
     # under MathJax 3; the configuration that MathJax 3 reads goes before the script.
     body = body.replace(f'<script src="{mathjax_url}">', _MATHJAX_CONFIG + f'<script src="{mathjax_url}">', 1)
@@ -251,20 +271,59 @@ def _index_page(rows: list[tuple[str, str | None, str]]) -> str:
             f"<ul>{''.join(items)}</ul></body></html>")
 
 
-def build_site(out_dir: Path, notebooks_dir: Path = ROOT / "notebooks", *,
+def _default_notebooks_dir() -> Path:
+    """The checkout's notebooks; for an installed package, ./notebooks (it ships none)."""
+    checkout = ROOT / "notebooks"
+    return checkout if checkout.is_dir() else Path.cwd() / "notebooks"
+
+
+#: The file by which ``build_site`` knows a folder as its own, to write into again.
+SITE_MARKER = ".course-export"
+
+
+def _claim_folder(out_dir: Path) -> None:
+    """Refuse a non-empty folder that the export did not create; mark a new one as ours."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ValueError(f"{out_dir} is a file, not a folder for the course page")
+    if out_dir.is_dir() and any(out_dir.iterdir()) and not (out_dir / SITE_MARKER).is_file():
+        raise ValueError(
+            f"{out_dir} is not empty and was not made by python -m course.export: writing the "
+            "course page there would replace files such as index.html. Choose a new or empty "
+            "folder.")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / SITE_MARKER).write_text(
+        "Made by python -m course.export, which may write into this folder again.\n",
+        encoding="utf-8")
+
+
+def build_site(out_dir: Path, notebooks_dir: Path | None = None, *,
                figures: bool = True, handouts: bool = True, log=print) -> list[Path]:
     """Export every notebook of ``notebooks_dir`` (not its sub-folders) into ``out_dir``.
+
+    ``out_dir`` must be new, empty, or made by an earlier export (it holds the file
+    :data:`SITE_MARKER`): a folder with other files is refused, so that nobody's
+    ``index.html`` is replaced. ``notebooks_dir`` defaults to the checkout's
+    ``notebooks/`` (``./notebooks`` for an installed package, which ships none).
 
     Returns
     -------
     list of Path
         Every file written, the index last.
+
+    Raises
+    ------
+    ValueError
+        No notebooks in ``notebooks_dir``, or ``out_dir`` is not the export's to write.
     """
     import nbformat
 
+    out_dir = Path(out_dir)
+    notebooks_dir = Path(notebooks_dir) if notebooks_dir is not None else _default_notebooks_dir()
     notebooks = sorted(p for p in notebooks_dir.glob("*.ipynb"))
     if not notebooks:
-        raise ValueError(f"no notebooks (*.ipynb) in {notebooks_dir}")
+        raise ValueError(f"no notebooks (*.ipynb) in {notebooks_dir}: run this in the workbook's "
+                         "folder, or name the folder of the notebooks with --notebooks")
+    _claim_folder(out_dir)
     written: list[Path] = []
     rows = []
     for notebook_path in notebooks:
@@ -297,13 +356,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.export",
                                      description=__doc__.splitlines()[0])
     parser.add_argument("out_dir", type=Path, help="folder to write into, e.g. site/")
-    parser.add_argument("--notebooks", type=Path, default=ROOT / "notebooks",
-                        help="folder of the notebooks (default: the workbook's)")
+    parser.add_argument("--notebooks", type=Path, default=None,
+                        help="folder of the notebooks (default: the workbook's notebooks/)")
     parser.add_argument("--no-figures", action="store_true", help="handouts only")
     parser.add_argument("--no-handouts", action="store_true", help="figures only")
     args = parser.parse_args(argv)
-    build_site(args.out_dir, args.notebooks, figures=not args.no_figures,
-               handouts=not args.no_handouts)
+    try:
+        build_site(args.out_dir, args.notebooks, figures=not args.no_figures,
+                   handouts=not args.no_handouts)
+    except ValueError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     return 0
 
 

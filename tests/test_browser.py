@@ -4,16 +4,23 @@
    token), open a lecture notebook with a 3D figure and notebook 08 (the explorers)
    in headless Chromium, run all cells, and check that no cell shows an error and
    that the figures are on screen: images with pixels that are not background.
-2. Open a figure exported by ``course.export`` from ``file://`` with the network
-   blocked and check that its vtk.js canvas draws the scene.
+2. Export the course page with ``course.export`` and open every page from
+   ``file://`` with every other request blocked: no console error, no blocked
+   request, and the vtk.js canvases draw their scenes.
 
 Screenshots go to ``test-artifacts/browser/``. Chromium is the Debian package
-(``apt-get install chromium``), driven by Playwright with ``executable_path``; in
-CI (``CI=true``) a missing browser fails the test instead of skipping it.
+(``apt-get install chromium``), driven by Playwright with ``executable_path``.
+Without it the tests skip with the install command, except in CI (``CI=true``),
+where a missing browser fails them. Linux only: the test uses ``make``, Debian's
+Chromium and ``/proc``.
 
-The server runs in its own process group, with its own port, token, workspace,
-settings and runtime folders (through ``JUPYTER_CONFIG_DIR``, so that the command
-stays exactly ``make lab``), and is killed at the end whatever happens.
+JupyterLab serves a temporary copy of ``notebooks/`` (``make lab NOTEBOOK_DIR=…``),
+so that nothing the browser saves (RISE saves before it shows slides) reaches the
+repository, whatever ends the test. The server runs in its own session with its own
+port, token, workspace, settings and runtime folders (through ``JUPYTER_CONFIG_DIR``).
+A watcher process (``tests/process_tree.py``) notes every process below it, the
+kernels in their own sessions included, and stops them all when the test ends, also
+when the test process is killed.
 """
 
 from __future__ import annotations
@@ -27,11 +34,14 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import time
 import urllib.request
 from pathlib import Path
 
 import pytest
+
+import process_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts" / "browser"
@@ -61,11 +71,12 @@ def _require_browser():
         problem = "Playwright for Python is not installed (pip install playwright)"
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if problem is None and chromium is None:
-        problem = "Chromium is not installed (apt-get install chromium chromium-driver)"
+        problem = ("Chromium is not installed; install it with `sudo apt-get install chromium` "
+                   "(make test run as root installs it)")
     if problem is not None:
         if IN_CI:
             pytest.fail(f"CI must run the browser test: {problem}")
-        pytest.skip(problem)
+        pytest.skip(f"browser test skipped: {problem}")
     return chromium
 
 
@@ -140,32 +151,96 @@ def chromium_path():
     return _require_browser()
 
 
+def start_watched(command: list[str], **popen) -> subprocess.Popen:
+    """Start ``command`` in a session of its own, with a watcher that stops its whole
+    tree when this process ends, however it ends (see ``tests/process_tree.py``)."""
+    process = subprocess.Popen(command, start_new_session=True, **popen)
+    subprocess.Popen([sys.executable, str(Path(process_tree.__file__)), str(os.getpid()),
+                      str(process.pid)], start_new_session=True, stdin=subprocess.DEVNULL,
+                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return process
+
+
+# A stand-in for ``make lab``: a server that starts a "kernel" in a session of its own,
+# as jupyter_client does, then waits.
+_FAKE_SERVER = """
+import subprocess, sys, time
+kernel = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"],
+                          start_new_session=True)
+print(kernel.pid, flush=True)
+time.sleep(600)
+"""
+
+# A stand-in for the test process: starts the fake server as the fixture does, says
+# the server's and the kernel's pids, and waits to be killed.
+_FAKE_TEST_PROCESS = """
+import subprocess, sys
+sys.path.insert(0, sys.argv[1])
+import test_browser
+server = test_browser.start_watched([sys.executable, "-c", sys.argv[2]], stdout=subprocess.PIPE)
+kernel = server.stdout.readline().strip().decode()
+print(server.pid, kernel, flush=True)
+import time; time.sleep(600)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux only: reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
+def test_killing_the_test_process_stops_the_server_and_its_kernels(sig):
+    """A CI timeout or a kill during the browser test leaves no server and no kernel."""
+    test_process = subprocess.Popen(
+        [sys.executable, "-c", _FAKE_TEST_PROCESS, str(Path(__file__).parent), _FAKE_SERVER],
+        stdout=subprocess.PIPE, cwd=ROOT)
+    try:
+        server, kernel = (int(pid) for pid in test_process.stdout.readline().split())
+        assert process_tree.alive(server) and process_tree.alive(kernel)
+        assert os.getsid(kernel) != os.getsid(server)  # out of the server's session
+        time.sleep(3 * process_tree.POLL_SECONDS)  # the watcher notes the tree
+        test_process.send_signal(sig)
+        test_process.wait(timeout=10)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and (process_tree.alive(server)
+                                               or process_tree.alive(kernel)):
+            time.sleep(0.1)
+        assert not process_tree.alive(server), "the server outlived the test process"
+        assert not process_tree.alive(kernel), "the kernel outlived the test process"
+    finally:
+        test_process.kill()
+        test_process.wait()
+        test_process.stdout.close()
+
+
+def stop_watched(process: subprocess.Popen) -> None:
+    """Stop the process, everything below it, and the kernels in their own sessions."""
+    process_tree.stop_tree(process.pid)
+    try:
+        process.wait(timeout=5)
+    except subprocess.TimeoutExpired:
+        pass
+
+
 @pytest.fixture(scope="module")
 def lab_server(chromium_path, tmp_path_factory):
-    """``make lab`` on a free port with a fresh token; yields (base URL, token)."""
+    """``make lab`` on a free port with a fresh token, serving a copy of the notebooks;
+    yields (base URL, token, the served folder)."""
     home = tmp_path_factory.mktemp("lab")
+    served = home / "notebooks"
+    shutil.copytree(ROOT / "notebooks", served,
+                    ignore=shutil.ignore_patterns("my_exercises", "backups", ".ipynb_checkpoints"))
     port = _free_port()
     token = secrets.token_hex(16)
     environment = {**os.environ, **_write_isolated_config(home, port, token)}
     environment.pop("COURSE_FIGURES_BACKEND", None)  # the README's default: static
     log = home / "make-lab.log"
     with log.open("wb") as output:
-        process = subprocess.Popen(["make", "lab"], cwd=ROOT, env=environment, stdout=output,
-                                   stderr=subprocess.STDOUT, start_new_session=True)
+        process = start_watched(["make", "lab", f"NOTEBOOK_DIR={served}"], cwd=ROOT,
+                                env=environment, stdout=output, stderr=subprocess.STDOUT)
     try:
         base = f"http://127.0.0.1:{port}"
         _wait_until_answering(process, f"{base}/api/status?token={token}", log)
-        yield base, token
+        yield base, token, served
     finally:
-        # make and the server it started share the new session's process group.
-        try:
-            os.killpg(process.pid, signal.SIGTERM)
-            process.wait(timeout=15)
-        except ProcessLookupError:
-            pass
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait(timeout=5)
+        stop_watched(process)
         ARTIFACTS.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(log, ARTIFACTS / "make-lab.log")
 
@@ -285,15 +360,16 @@ def _check_slides(page, notebook: Path) -> None:
 
 @pytest.mark.parametrize("notebook", _notebooks_to_open(), ids=lambda path: path.stem)
 def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
-    base, token = lab_server
+    base, token, served = lab_server
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     # RISE saves the notebook before it renders the slides (autosave being off does not
-    # stop it): keep the committed file as it was, whatever the browser writes.
+    # stop it): the server has a copy, and the repository's file stays as committed.
     committed = notebook.read_bytes()
+    relative = notebook.relative_to(ROOT / "notebooks").as_posix()
+    notebook = served / relative
     context = browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
     try:
-        relative = notebook.relative_to(ROOT / "notebooks").as_posix()
         # A fresh workspace per notebook: only this notebook is open.
         page.goto(f"{base}/lab/workspaces/{notebook.stem}/tree/{relative}?reset&token={token}",
                   timeout=60_000)
@@ -345,31 +421,56 @@ def test_notebook_runs_in_jupyterlab(lab_server, browser, notebook):
         raise
     finally:
         context.close()
-        if notebook.read_bytes() != committed:
-            notebook.write_bytes(committed)
+    assert (ROOT / "notebooks" / relative).read_bytes() == committed
 
 
-def test_exported_figure_renders_from_disk(browser):
+@pytest.fixture(scope="module")
+def exported_site(tmp_path_factory):
     from course import export
 
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    scene = export.SCENES["ray_sphere"]
-    plotter = scene.build()
-    target = export.export_scene(plotter, ARTIFACTS / "exported-ray-sphere.html", scene.title)
-    plotter.close()
+    out = tmp_path_factory.mktemp("site") / "site"
+    written = export.build_site(out, log=lambda line: None)
+    return out, written
 
+
+def test_every_exported_page_loads_offline_without_errors(browser, exported_site):
+    """Every page of the course page from file://, every other request blocked."""
+    out, written = exported_site
+    pages = [path for path in written if path.suffix == ".html"]
+    assert any(path.parent.name == "figures" for path in pages)
+    assert any(path.parent.name == "handouts" for path in pages)
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    problems: list[str] = []
     context = browser.new_context(viewport={"width": 800, "height": 600})
-    # Offline: any request that leaves the file system fails.
-    context.route(re.compile(r"^(https?|wss?)://"), lambda route: route.abort())
-    page = context.new_page()
+
+    def block(route):
+        problems.append(f"request to the network: {route.request.url}")
+        route.abort()
+
+    context.route(re.compile(r"^(?!file:|data:|blob:|about:)"), block)
     try:
-        page.goto(target.as_uri(), timeout=30_000)
-        canvas = page.locator("canvas").first
-        canvas.wait_for(timeout=30_000)
-        page.wait_for_timeout(1_500)  # vtk.js draws on the next animation frames
-        picture = canvas.screenshot(timeout=10_000)
-        (ARTIFACTS / "exported-ray-sphere.png").write_bytes(picture)
-        assert _non_background_fraction(picture) > 0.02
-        assert page.title() == scene.title
+        for path in pages:
+            page = context.new_page()
+            shown = path.relative_to(out).as_posix()
+            page.on("console", lambda message, shown=shown: problems.append(
+                f"{shown}: console {message.type}: {message.text}")
+                if message.type == "error" else None)
+            page.on("pageerror", lambda error, shown=shown: problems.append(
+                f"{shown}: page error: {error}"))
+            page.on("requestfailed", lambda request, shown=shown: problems.append(
+                f"{shown}: failed request {request.url}"))
+            page.goto(path.as_uri(), timeout=30_000, wait_until="load")
+            if path.parent.name == "figures":
+                canvas = page.locator("canvas").first
+                canvas.wait_for(timeout=30_000)
+                page.wait_for_timeout(1_500)  # vtk.js draws on the next animation frames
+                picture = canvas.screenshot(timeout=10_000)
+                (ARTIFACTS / f"exported-{path.stem}.png").write_bytes(picture)
+                assert _non_background_fraction(picture) > 0.02, shown
+                assert page.title() != "", shown
+            else:
+                page.wait_for_timeout(500)
+            page.close()
     finally:
         context.close()
+    assert problems == []
