@@ -155,9 +155,10 @@ def start_watched(command: list[str], **popen) -> subprocess.Popen:
     """Start ``command`` in a session of its own, with a watcher that stops its whole
     tree when this process ends, however it ends (see ``tests/process_tree.py``)."""
     process = subprocess.Popen(command, start_new_session=True, **popen)
-    subprocess.Popen([sys.executable, str(Path(process_tree.__file__)), str(os.getpid()),
-                      str(process.pid)], start_new_session=True, stdin=subprocess.DEVNULL,
-                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    process.watcher = subprocess.Popen(
+        [sys.executable, str(Path(process_tree.__file__)), str(os.getpid()), str(process.pid)],
+        start_new_session=True, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
     return process
 
 
@@ -213,10 +214,12 @@ def test_killing_the_test_process_stops_the_server_and_its_kernels(sig):
 def stop_watched(process: subprocess.Popen) -> None:
     """Stop the process, everything below it, and the kernels in their own sessions."""
     process_tree.stop_tree(process.pid)
-    try:
-        process.wait(timeout=5)
-    except subprocess.TimeoutExpired:
-        pass
+    for stopped in (process, process.watcher):  # the watcher ends when the server has
+        try:
+            stopped.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            stopped.kill()
+            stopped.wait()
 
 
 @pytest.fixture(scope="module")
