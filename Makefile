@@ -1,10 +1,10 @@
 # The workbook's two commands (see README.md): `make lab` and `make test`.
 # Both set up what is missing first (scripts/setup.sh, which also repairs a broken
-# .venv), so they work on a fresh machine.
+# .venv), so they work on a fresh machine, then run the commands that work on every
+# platform, `python -m course lab` and `python -m course test` (course/__main__.py).
 VENV ?= .venv
-ALLOW_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root,)
 
-.PHONY: setup lab test benchmark exercises
+.PHONY: setup lab test benchmark exercises check-platforms
 
 # Extra flags for JupyterLab, e.g. make lab LAB_ARGS="--port=8890"
 LAB_ARGS ?=
@@ -17,14 +17,13 @@ setup:
 # Students' answers go into their own copies in $(NOTEBOOK_DIR)/my_exercises/, made once
 # and never overwritten (not in git, not run by the tests).
 lab: setup
-	$(VENV)/bin/python -m course.exercises copy --to $(NOTEBOOK_DIR)/my_exercises
-	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser $(ALLOW_ROOT) --notebook-dir=$(NOTEBOOK_DIR) $(LAB_ARGS)
+	$(VENV)/bin/python -m course lab --no-browser --notebook-dir=$(NOTEBOOK_DIR) $(LAB_ARGS)
 
 # The browser test (tests/test_browser.py) drives Debian's Chromium: installed when run
 # as root; otherwise optional (the test then skips outside CI, with the install command).
 test:
 	OPTIONAL_OS_PACKAGES=chromium bash scripts/setup.sh
-	$(VENV)/bin/python -m pytest
+	$(VENV)/bin/python -m course test
 
 benchmark:
 	EXTRAS=test,benchmark bash scripts/setup.sh
@@ -34,3 +33,8 @@ benchmark:
 # An edited generated notebook is not overwritten: FORCE=1 keeps a backup and rebuilds.
 exercises: setup
 	$(VENV)/bin/python -m course.exercises build $(if $(FORCE),--force,)
+
+# Which Pythons and platforms the pins resolve to binary wheels on (needs the package
+# index, so not part of make test); prints the README's "Supported platforms" table.
+check-platforms: setup
+	$(VENV)/bin/python scripts/check_platforms.py

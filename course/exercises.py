@@ -222,11 +222,12 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
-def _sources(names: Sequence[str] = (), source_dir: Path | None = None) -> list[Path]:
+def _sources(names: Sequence[str] = (), source_dir: Path | None = None,
+             allow_none: bool = False) -> list[Path]:
     """The exercise sources; a folder without any is an error, never "nothing to do"."""
     source_dir = _folders(source_dir, None, None)[0]
     paths = sorted(source_dir.glob("*.ipynb"))
-    if not paths:
+    if not paths and not allow_none:
         raise MissingFolderError(
             f"no exercise sources (*.ipynb) in {source_dir}: run this in the workbook's folder "
             "(a git checkout; an installed package carries no notebooks), or name the folders "
@@ -360,7 +361,12 @@ def _compare(source_dir, solutions_dir, student_dir) -> tuple[list[str], list[st
     source_dir, solutions_dir, student_dir = _folders(source_dir, solutions_dir, student_dir)
     stale, edited = [], []
     expected_paths = set()
-    for path in _sources(source_dir=source_dir):
+    sources = _sources(source_dir=source_dir, allow_none=True)
+    generated = [target for directory in (solutions_dir, student_dir)
+                 for target in sorted(directory.glob("*.ipynb"))]
+    if not sources and not generated:
+        _sources(source_dir=source_dir)  # nothing to compare at all: say which folder is empty
+    for path in sources:
         for target, notebook in _generated(path, solutions_dir, student_dir).items():
             expected_paths.add(target)
             shown = _shown(target)
@@ -380,10 +386,9 @@ def _compare(source_dir, solutions_dir, student_dir) -> tuple[list[str], list[st
                              "(the source changed since it was built)")
             if now != recorded:
                 edited.append(f"{shown} was edited since it was built (typed answers are kept)")
-    for directory in (solutions_dir, student_dir):
-        for target in sorted(directory.glob("*.ipynb")):
-            if target not in expected_paths:
-                stale.append(f"{_shown(target)} has no source in {_shown(source_dir)}/")
+    for target in generated:
+        if target not in expected_paths:
+            stale.append(f"{_shown(target)} has no source in {_shown(source_dir)}/")
     return stale, edited
 
 

@@ -43,6 +43,10 @@ import pytest
 
 import process_tree
 
+# make, Debian's Chromium, process sessions and /proc: Linux only, as the docstring says.
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                                reason="Linux only: make lab, Debian's Chromium and /proc")
+
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts" / "browser"
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
@@ -185,10 +189,10 @@ import time; time.sleep(600)
 """
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux only: reads /proc")
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL], ids=["SIGTERM", "SIGKILL"])
-def test_killing_the_test_process_stops_the_server_and_its_kernels(sig):
+@pytest.mark.parametrize("signal_name", ["SIGTERM", "SIGKILL"])
+def test_killing_the_test_process_stops_the_server_and_its_kernels(signal_name):
     """A CI timeout or a kill during the browser test leaves no server and no kernel."""
+    sig = getattr(signal, signal_name)
     test_process = subprocess.Popen(
         [sys.executable, "-c", _FAKE_TEST_PROCESS, str(Path(__file__).parent), _FAKE_SERVER],
         stdout=subprocess.PIPE, cwd=ROOT)

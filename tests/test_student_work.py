@@ -201,7 +201,7 @@ def test_make_lab_copies_into_a_folder_the_tests_and_git_leave_alone():
     ignored = (ROOT / ".gitignore").read_text().splitlines()
     assert "notebooks/my_exercises/" in ignored and "notebooks/exercises/backups/" in ignored
     makefile = (ROOT / "Makefile").read_text()
-    assert "-m course.exercises copy" in makefile
+    assert "-m course lab" in makefile  # which copies them (course/__main__.py)
 
 
 @pytest.fixture(scope="module")
