@@ -50,6 +50,21 @@ def _option(arguments: Sequence[str], name: str) -> str | None:
     return None
 
 
+def _run(command: list[str], root: Path) -> int:
+    """Run ``command`` in ``root`` until it ends; Ctrl-C is the child's to handle.
+
+    The terminal sends Ctrl-C to both processes: JupyterLab then shuts its kernels down
+    (or asks first), pytest prints what ran. Killing the child at once, as
+    ``subprocess.call`` does, would leave JupyterLab's kernels running.
+    """
+    process = subprocess.Popen(command, cwd=root)
+    while True:
+        try:
+            return process.wait()
+        except KeyboardInterrupt:
+            continue
+
+
 def lab(arguments: Sequence[str] = ()) -> int:
     """Copy the student exercises once, then run JupyterLab on the notebooks (127.0.0.1)."""
     from course import exercises
@@ -68,13 +83,13 @@ def lab(arguments: Sequence[str] = ()) -> int:
     command = [sys.executable, "-m", "jupyterlab", "--ip=127.0.0.1", *arguments]
     if hasattr(os, "geteuid") and os.geteuid() == 0 and "--allow-root" not in arguments:
         command.append("--allow-root")  # JupyterLab refuses root otherwise (containers, CI)
-    return subprocess.call(command, cwd=root)
+    return _run(command, root)
 
 
 def test(arguments: Sequence[str] = ()) -> int:
     """Run pytest in the workbook's folder, with its settings (pyproject.toml)."""
     root = _checkout()
-    return subprocess.call([sys.executable, "-m", "pytest", *arguments], cwd=root)
+    return _run([sys.executable, "-m", "pytest", *arguments], root)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
