@@ -128,3 +128,43 @@ def test_index_links_every_file(site):
         assert f"href='{link}'" in index
         assert (out / link).is_file()
     assert "figures/00_welcome.html" not in index
+
+
+def test_figure_adds_no_favicon_from_the_network(site):
+    out, _ = site
+    page = (out / "figures" / "05_ray_meets_sphere.html").read_text(encoding="utf-8")
+    # vtk.js would add <link rel="icon"> elements pointing at its project's site.
+    assert "kitware.github.io/vtk-js/icon" not in page
+    assert not re.search(r"""setAttribute\(\s*["']href["']\s*,\s*`https?://""", page)
+
+
+def test_handout_imports_nothing_from_a_cdn(site):
+    out, _ = site
+    page = (out / "handouts" / "05_ray_meets_sphere.html").read_text(encoding="utf-8")
+    assert "cdnjs" not in page and "mermaid.esm" not in page
+    assert not re.search(r"""import\(\s*["']https?://""", page)
+
+
+def test_a_folder_with_other_files_is_refused(tmp_path):
+    notebooks = tmp_path / "notebooks"
+    notebooks.mkdir()
+    _write_notebook(notebooks / "00_welcome.ipynb", "Welcome")
+    theirs = tmp_path / "homepage"
+    theirs.mkdir()
+    (theirs / "index.html").write_text("my own page")
+    with pytest.raises(ValueError, match="not empty and was not made by python -m course.export"):
+        export.build_site(theirs, notebooks, figures=False, log=lambda line: None)
+    assert (theirs / "index.html").read_text() == "my own page"
+    assert export.main([str(theirs), "--notebooks", str(notebooks), "--no-figures"]) == 2
+
+
+def test_its_own_folder_is_written_again(tmp_path):
+    notebooks = tmp_path / "notebooks"
+    notebooks.mkdir()
+    _write_notebook(notebooks / "00_welcome.ipynb", "Welcome")
+    out = tmp_path / "site"
+    export.build_site(out, notebooks, figures=False, log=lambda line: None)
+    assert (out / export.SITE_MARKER).is_file()
+    _write_notebook(notebooks / "00_welcome.ipynb", "Welcome back")
+    export.build_site(out, notebooks, figures=False, log=lambda line: None)
+    assert "Welcome back" in (out / "handouts" / "00_welcome.html").read_text(encoding="utf-8")
