@@ -215,9 +215,9 @@ def _folders(source_dir: Path | None, solutions_dir: Path | None,
 
 
 def _shown(path: Path) -> str:
-    """A path relative to the workbook's folder when it is inside it."""
+    """A path relative to the workbook's folder when it is inside it (with / on every platform)."""
     try:
-        return str(path.relative_to(ROOT))
+        return path.relative_to(ROOT).as_posix()
     except ValueError:
         return str(path)
 

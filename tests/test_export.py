@@ -87,7 +87,7 @@ def site(tmp_path_factory):
 
 def test_site_has_a_figure_per_key_scene_and_a_handout_per_notebook(site):
     out, written = site
-    relative = sorted(str(path.relative_to(out)) for path in written)
+    relative = sorted(path.relative_to(out).as_posix() for path in written)
     assert relative == ["figures/05_ray_meets_sphere.html", "handouts/00_welcome.html",
                         "handouts/05_ray_meets_sphere.html", "index.html"]
 
@@ -124,7 +124,7 @@ def test_index_links_every_file(site):
     out, written = site
     index = (out / "index.html").read_text(encoding="utf-8")
     for path in written[:-1]:
-        link = str(path.relative_to(out))
+        link = path.relative_to(out).as_posix()
         assert f"href='{link}'" in index
         assert (out / link).is_file()
     assert "figures/00_welcome.html" not in index
