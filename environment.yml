@@ -1,4 +1,5 @@
-# conda / mamba environment for the workbook (conda-forge), e.g. for Binder or JupyterHub:
+# conda / mamba environment for the workbook (conda-forge). (JupyterHub and BinderHub
+# images are built by repo2docker from binder/ instead; see the README.)
 #   conda env create -f environment.yml && conda activate infogr-primitives-projections
 #   pip install --no-deps -e .
 # The same packages and ranges as pyproject.toml (runtime and test extra);
