@@ -3,6 +3,7 @@ the committed generated notebooks are not stale, and the sets cover every topic.
 
 from __future__ import annotations
 
+import os
 import re
 
 import nbformat
@@ -144,9 +145,18 @@ def test_at_least_three_exercises_per_topic_and_fifteen_in_all():
     assert sum(counts.values()) >= 15, counts
 
 
+def _typed_in(path) -> bool:
+    """Somebody typed in this generated notebook since it was built (outside CI only: in
+    CI the committed notebooks are checked as they are)."""
+    in_ci = os.environ.get("CI", "").lower() in ("1", "true", "yes")
+    return not in_ci and exercises.edited_since_build(path)
+
+
 def test_stored_outputs_show_every_check_passing_or_unanswered():
     for topic in TOPICS:
         for directory, symbol in ((exercises.SOLUTIONS_DIR, "✓"), (exercises.STUDENT_DIR, "… not answered yet")):
+            if _typed_in(directory / f"{topic}.ipynb"):
+                continue  # a student's answers change the outputs (tests/test_student_work.py)
             notebook = nbformat.read(directory / f"{topic}.ipynb", as_version=4)
             for cell in notebook.cells:
                 assert all(output.output_type != "error" for output in cell.get("outputs", [])), topic
@@ -158,6 +168,8 @@ def test_stored_outputs_show_every_check_passing_or_unanswered():
 
 def test_student_notebooks_hold_no_solution():
     for topic in TOPICS:
+        if _typed_in(exercises.STUDENT_DIR / f"{topic}.ipynb"):
+            continue  # a student typed the answers in; CI checks the committed notebooks
         solution_source = nbformat.read(exercises.SOURCE_DIR / f"{topic}.ipynb", as_version=4)
         student = nbformat.read(exercises.STUDENT_DIR / f"{topic}.ipynb", as_version=4)
         code = "\n".join(cell.source for cell in student.cells if cell.cell_type == "code")

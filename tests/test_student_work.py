@@ -255,3 +255,9 @@ def test_installed_export_says_what_is_missing(installed):
     assert "no notebooks (*.ipynb) in" in result.stderr and "--notebooks" in result.stderr
     assert "Traceback" not in result.stderr
     assert not (elsewhere / "site").exists()
+
+
+@pytest.mark.skipif(os.environ.get("CI", "").lower() not in ("1", "true", "yes"),
+                    reason="CI only: locally a student may have typed in them, which is fine")
+def test_committed_generated_notebooks_are_not_edited():
+    assert exercises.edited_notebooks() == []
