@@ -148,13 +148,12 @@ def test_clusters_hold_every_sphere_once_inside_their_bounds():
 
 def test_a_sphere_beyond_the_range_of_squares_is_never_culled_away():
     # At 1e200 every square overflows; culling must then pair the sphere with every ray
-    # (and warn about nothing), so that the picture is still the brute-force one.
+    # (and warn about nothing). The ray tracer itself refuses such a scene
+    # (SCENE_SIZE_LIMITS), so culling is tested on its own.
     scene = rt.many_spheres_scene(20, seed=3)
     scene.spheres.append(rt.Sphere(centre=(0.0, 1e200, -1e200), r=1e199))
-    # The ray–sphere test itself overflows there (in both paths alike); only culling is tested.
-    with np.errstate(over="ignore", invalid="ignore"):
-        assert _same_hits(rt.trace(scene, 48, 27), rt.trace(scene, 48, 27, accelerate=False))
-        assert np.array_equal(rt.render(scene, 48, 27), rt.render(scene, 48, 27, accelerate=False))
+    with pytest.raises(ValueError, match="scale the scene down"):
+        rt.trace(scene, 48, 27)
     rays = rt.primary_rays(scene.camera, 48, 27).reshape(-1, 3).T
     with np.errstate(all="raise"):
         paired, spheres = culling.candidate_pairs(np.asarray(scene.camera.E), rays,
