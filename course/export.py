@@ -45,8 +45,8 @@ from course._display import select_offscreen_window  # noqa: E402
 
 select_offscreen_window()
 
-__all__ = ["KeyScene", "SCENES", "SITE_MARKER", "key_scene_for", "export_scene",
-           "export_handout", "build_site", "main"]
+__all__ = ["KeyScene", "SCENES", "SITE_MARKER", "key_scene_for", "figure_legend",
+           "export_scene", "export_handout", "build_site", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -120,8 +120,14 @@ def _primary_rays():
 
 def _explorer_scene():
     from course import interactive
+    from course.figures import PALETTE
 
-    return interactive.explore_ray_sphere(backend="static").plotter
+    plotter = interactive.explore_ray_sphere(backend="static").plotter
+    # An explorer's moving parts record no roles: its legend is written out here.
+    plotter.course_legend = [(PALETTE.sphere, "sphere"), (PALETTE.camera, "eye E"),
+                             (PALETTE.ray, "ray v̂"), (PALETTE.P, "P1, the hit the eye sees"),
+                             (PALETTE.unseen, "P2, the exit (not visible)")]
+    return plotter
 
 
 #: The key scenes by name, in the order file names are matched against them.
@@ -178,11 +184,64 @@ _MERMAID_SCRIPT = re.compile(r"<script type=\"module\">(?:(?!</script>).)*?merma
                              re.DOTALL)
 
 
+def figure_legend(plotter) -> list[tuple[str, str]]:
+    """(colour, what it is) for each colour a figure draws in, in the order drawn.
+
+    A :class:`course.figures.CourseFigure` records what it shows (``figure.items``):
+    one entry per colour of the palette, naming the items drawn in it by their labels
+    (P₁, Q₁, t) or, where they have none, their names without a running number (sphere,
+    ray P). Another plotter may carry its own list as ``plotter.course_legend``.
+
+    Examples
+    --------
+    >>> from course import figures
+    >>> figure = figures.point_onto_plane([4.0, 5.0, 6.0], (1, 2, 2, -6))
+    >>> figure_legend(figure)[-1] == (figures.PALETTE.projected, "P₁")
+    True
+    >>> figure.close()
+    """
+    from course.figures import PALETTE
+
+    if getattr(plotter, "course_legend", None) is not None:
+        return list(plotter.course_legend)
+    texts: dict[str, list[str]] = {}
+    for name, item in getattr(plotter, "items", {}).items():
+        text = item.label or re.sub(r"\s+\d+$", "", name)
+        # Roles that share a colour (the segment PQ and P) share an entry.
+        names = texts.setdefault(PALETTE[item.role], [])
+        if text not in names:
+            names.append(text)
+    return [(colour, ", ".join(names)) for colour, names in texts.items()]
+
+
+def _legend_script(entries: list[tuple[str, str]]) -> str:
+    """A script that adds the colour legend to the page after the viewer has loaded."""
+    rows = "".join(
+        f"<div><span style='display:inline-block;width:0.9em;height:0.9em;margin-right:0.4em;"
+        f"vertical-align:-0.1em;border:1px solid #555;background:{html.escape(colour)}'>"
+        f"</span>{html.escape(text)}</div>"
+        for colour, text in entries)
+    markup = json.dumps(f"<b>Colours</b>{rows}", ensure_ascii=False)
+    return (
+        "<script>window.addEventListener('load', () => setTimeout(() => {"
+        "const legend = document.createElement('div');"
+        "legend.className = 'course-legend';"
+        "legend.style.cssText = 'position:fixed;bottom:8px;left:12px;z-index:1000;"
+        "font:15px/1.4 sans-serif;background:rgba(255,255,255,0.85);padding:6px 10px;"
+        "border-radius:4px;pointer-events:none';"
+        f"legend.innerHTML = {markup};"
+        "document.body.appendChild(legend);"
+        "}, 0));</script>"
+    )
+
+
 def export_scene(plotter, path: Path, title: str) -> Path:
     """Write the plotter's scene as one self-contained vtk.js HTML file.
 
-    The labels of a figure are drawn by VTK on the picture, not in the scene, so the
-    exported file carries the title as its page title and a line of text instead.
+    The labels of a figure are drawn by VTK on the picture, not in the scene, and vtk.js
+    drops them, so the exported file carries the title as its page title and a line of
+    text, and a colour legend (:func:`figure_legend`): which colour is P, P₁, the
+    camera, the plane, ….
     """
     from course.interactive import skip_vtk_wasm
 
@@ -208,7 +267,8 @@ def export_scene(plotter, path: Path, title: str) -> Path:
         "document.body.appendChild(caption);"
         "}, 0));</script>"
     )
-    page = page.replace("</body>", caption + "</body>", 1)
+    legend = _legend_script(figure_legend(plotter))
+    page = page.replace("</body>", caption + legend + "</body>", 1)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page, encoding="utf-8")
     return path

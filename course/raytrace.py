@@ -58,6 +58,8 @@ __all__ = [
     "trace",
     "shadow_rays_blocked",
     "render",
+    "subpixel_positions",
+    "MAX_SAMPLES",
 ]
 
 Colour = tuple[float, float, float]
@@ -354,17 +356,18 @@ def screen_frame(camera: Camera, width: int, height: int) -> ScreenFrame:
     up_wanted = validate.point(camera.up, "camera.up", what="a direction")
     screen_width = validate.positive(camera.width, "camera.width", " (the width of the screen)")
     normal = screen.normal
-    h = -(normal @ E + screen.D)
+    # d_s: how far the screen is in front of the camera, times |n| (as in notebook 03).
+    d_s = -(normal @ E + screen.D)
     # The size of this camera's scene, with no floor: a scene 10⁻¹⁰⁰ across is as good as
     # one 1 across (the ray tracer's limits are SCENE_SIZE_LIMITS).
     scale = max(float(np.max(np.abs(E))), abs(screen.D) / np.linalg.norm(normal), screen_width)
-    if abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale:
+    if abs(d_s) / np.linalg.norm(normal) <= TOL.on_plane * scale:
         raise ValueError(
             "the camera lies on its screen A·x + B·y + C·z + D = 0: every ray from it meets "
             "the screen at the camera itself; move the camera off the screen"
         )
-    forward = np.sign(h) * screen.unit_normal
-    centre = E + (h / (normal @ normal)) * normal
+    forward = np.sign(d_s) * screen.unit_normal
+    centre = E + (d_s / (normal @ normal)) * normal
     up_in_screen = up_wanted - (up_wanted @ forward) * forward
     up_length = np.linalg.norm(up_in_screen)
     if up_length <= TOL.degenerate * max(1.0, float(np.linalg.norm(up_wanted))):
@@ -379,11 +382,38 @@ def screen_frame(camera: Camera, width: int, height: int) -> ScreenFrame:
                        screen_width, screen_width * pixels_high / pixels_wide)
 
 
-def _pixel_offsets(frame: ScreenFrame, width: int, height: int):
-    """Horizontal offsets of the pixel columns and vertical offsets of the rows from the centre."""
-    across = ((np.arange(width) + 0.5) / width - 0.5) * frame.width
-    down = (0.5 - (np.arange(height) + 0.5) / height) * frame.height
+def _pixel_offsets(frame: ScreenFrame, width: int, height: int,
+                   within: tuple[float, float] = (0.5, 0.5)):
+    """Horizontal offsets of the pixel columns and vertical offsets of the rows from the centre.
+
+    ``within`` is where in each pixel the ray passes, as fractions of the pixel from its
+    left and top edges: (0.5, 0.5) is the pixel's centre.
+    """
+    across = ((np.arange(width) + within[0]) / width - 0.5) * frame.width
+    down = (0.5 - (np.arange(height) + within[1]) / height) * frame.height
     return across, down
+
+
+def subpixel_positions(samples: int) -> list[tuple[float, float]]:
+    """Where the rays of one pixel pass when it takes ``samples`` rays: a k × k grid, k² = samples.
+
+    Each position is (across, down) in the pixel as fractions of its width and height,
+    the centres of k × k equal cells (a regular grid: the same image on every run).
+
+    Examples
+    --------
+    >>> subpixel_positions(1)
+    [(0.5, 0.5)]
+    >>> subpixel_positions(4)
+    [(0.25, 0.25), (0.75, 0.25), (0.25, 0.75), (0.75, 0.75)]
+    """
+    count = validate.count(samples, "samples", minimum=1, maximum=MAX_SAMPLES)
+    side = int(round(count ** 0.5))
+    if side * side != count:
+        raise ValueError(f"samples must be a square number (1, 4, 9, 16, …): the rays of a "
+                         f"pixel lie on a k × k grid; got {count}")
+    cells = [(index + 0.5) / side for index in range(side)]
+    return [(across, down) for down in cells for across in cells]
 
 
 def pixel_centres(camera: Camera, width: int, height: int) -> NDArray[np.float64]:
@@ -778,14 +808,18 @@ def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bo
 # --------------------------------------------------------------------------------------
 
 
+#: The most rays per pixel render(samples=...) takes (an 8 × 8 grid).
+MAX_SAMPLES = 64
+
 #: Rays per tile. 2¹⁶ rays keep each (n,) temporary at 512 KB, in the cache, and the
 #: whole working set of a tile near 30 MB whatever the image size.
 TILE_RAYS = 1 << 16
 
 
-def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int):
+def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int,
+           within: tuple[float, float] = (0.5, 0.5)):
     """Yield (row slice, (3, n) unit directions of the primary rays through those rows)."""
-    across, down = _pixel_offsets(frame, width, height)
+    across, down = _pixel_offsets(frame, width, height, within)
     rows_per_tile = max(1, tile_rays // width)
     towards_centre = frame.centre - frame.E
     for top in range(0, height, rows_per_tile):
@@ -818,9 +852,9 @@ def _keep_tile_memory() -> None:
     np.empty(_ALLOCATOR_HINT_BYTES, dtype=np.uint8)
 
 
-def _for_each_tile(work, frame, width, height, tile_rays, workers):
+def _for_each_tile(work, frame, width, height, tile_rays, workers, within=(0.5, 0.5)):
     _keep_tile_memory()
-    tiles = _tiles(frame, width, height, tile_rays)
+    tiles = _tiles(frame, width, height, tile_rays, within)
     if workers <= 1:
         for rows, directions in tiles:
             work(rows, directions)
@@ -896,7 +930,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
 
 def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounce: bool = True,
            shadow_offset: float | None = None, tile_rays: int = TILE_RAYS,
-           workers: int = 1, accelerate: bool = True) -> NDArray[np.float64]:
+           workers: int = 1, accelerate: bool = True, samples: int = 1) -> NDArray[np.float64]:
     """Ray-trace the scene: an image of shape (height, width, 3), floats in [0, 1].
 
     Parameters
@@ -919,6 +953,12 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
         Cull before testing: each ray is tested only against the spheres it can meet
         (:mod:`course.culling`). False tests every ray against every sphere; the
         image is the same to the last bit, only slower.
+    samples : int
+        Rays per pixel, a square number k² (1, 4, 9, 16, … up to :data:`MAX_SAMPLES`):
+        supersampling. With 1 each pixel shows what the ray through its centre sees, so
+        detail smaller than a pixel (the checkerboard towards the horizon) turns into
+        moiré; with k² the pixel is the mean of the rays through a k × k grid in it
+        (:func:`subpixel_positions`), which smooths it. The time grows k²-fold.
 
     Returns
     -------
@@ -933,13 +973,21 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     validate.instance(bounce, (bool, np.bool_), "bounce", "True or False")
     tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)
     workers = validate.count(workers, "workers", minimum=1, maximum=64)
+    positions = subpixel_positions(samples)
     frame = screen_frame(scene.camera, width, height)
     image = np.empty((height, width, 3))
+    total = np.zeros((height, width, 3)) if len(positions) > 1 else image
     origin = frame.E.reshape(3, 1)
 
     def work(rows, directions):
         colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate)
         image[rows] = colour.T.reshape(-1, width, 3)
 
-    _for_each_tile(work, frame, width, height, tile_rays, workers)
+    for within in positions:
+        _for_each_tile(work, frame, width, height, tile_rays, workers, within)
+        if total is not image:
+            # Each sample's colour is clipped to [0, 1] as a pixel shows it, then averaged.
+            total += np.clip(image, 0.0, 1.0)
+    if total is not image:
+        return np.divide(total, len(positions), out=total)
     return np.clip(image, 0.0, 1.0, out=image)

@@ -22,13 +22,13 @@ The same page checks the workbook's JupyterLab set-up (``jupyter-config/``) on t
 screen: every file name in the file browser is shown whole, and output text wraps
 between words, not inside them.
 
-A screenshot of each explorer goes to ``test-artifacts/browser/``. The committed
-notebook is restored afterwards.
+A screenshot of each explorer goes to ``test-artifacts/browser/``. The server runs on
+a copy of ``notebooks/`` (see ``test_browser.lab_server``), so the committed notebook
+stays as it is.
 """
 
 from __future__ import annotations
 
-import os
 import re
 
 import pytest
@@ -73,29 +73,6 @@ _CLIPPING = """([root, selector]) => {
 }"""
 
 
-@pytest.fixture(scope="module", autouse=True)
-def workbook_lab_config():
-    """``make lab`` with the workbook's jupyter-config/ on JUPYTER_CONFIG_PATH.
-
-    The Makefile puts it there; until its ``lab`` target does, the test puts it in the
-    environment that ``make lab`` inherits (before the server starts: autouse).
-    """
-    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
-    if "JUPYTER_CONFIG_PATH" in makefile:
-        yield
-        return
-    before = os.environ.get("JUPYTER_CONFIG_PATH")
-    os.environ["JUPYTER_CONFIG_PATH"] = os.pathsep.join(
-        [str(ROOT / "jupyter-config")] + ([before] if before else []))
-    try:
-        yield
-    finally:
-        if before is None:
-            os.environ.pop("JUPYTER_CONFIG_PATH", None)
-        else:
-            os.environ["JUPYTER_CONFIG_PATH"] = before
-
-
 def _open_and_run_all(page, base: str, token: str) -> None:
     relative = NOTEBOOK.relative_to(ROOT / "notebooks").as_posix()
     page.goto(f"{base}/lab/workspaces/explorers/tree/{relative}?reset&token={token}",
@@ -117,9 +94,8 @@ def _open_and_run_all(page, base: str, token: str) -> None:
 @pytest.fixture(scope="module")
 def explorers_page(lab_server, browser):  # noqa: F811
     """Notebook 08 after Run All at 1280×720 with the file browser open."""
-    base, token = lab_server
+    base, token, _ = lab_server  # the server runs on a copy of notebooks/
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    committed = NOTEBOOK.read_bytes()
     context = browser.new_context(viewport=SCREEN)
     page = context.new_page()
     try:
@@ -130,8 +106,6 @@ def explorers_page(lab_server, browser):  # noqa: F811
         raise
     finally:
         context.close()
-        if NOTEBOOK.read_bytes() != committed:
-            NOTEBOOK.write_bytes(committed)
 
 
 def _explorers(page):

@@ -168,3 +168,39 @@ def test_its_own_folder_is_written_again(tmp_path):
     _write_notebook(notebooks / "00_welcome.ipynb", "Welcome back")
     export.build_site(out, notebooks, figures=False, log=lambda line: None)
     assert "Welcome back" in (out / "handouts" / "00_welcome.html").read_text(encoding="utf-8")
+
+
+def test_every_exported_figure_has_a_colour_legend(site, tmp_path):
+    """vtk.js drops VTK's text labels: the page names what each colour is."""
+    from course.figures import PALETTE
+
+    out, _ = site
+    pages = list((out / "figures").glob("*.html"))
+    assert pages, "no exported figure"
+    for page in pages:
+        assert "course-legend" in page.read_text(encoding="utf-8"), f"{page.name} has no legend"
+    scene = export.SCENES["perspective"]
+    plotter = scene.build()
+    try:
+        text = export.export_scene(plotter, tmp_path / "perspective.html", scene.title).read_text(
+            encoding="utf-8")
+    finally:
+        plotter.close()
+    # P in vermillion, its images P₁, Q₁ and t in blue, the camera in dark grey.
+    for colour in (PALETTE.P, PALETTE.projected, PALETTE.camera):
+        assert f"background:{colour}" in text
+    assert "P₁" in text and "camera" in text
+
+
+def test_figure_legend_names_each_colour_once_from_what_the_figure_shows():
+    from course import figures
+    from course.figures import PALETTE
+
+    figure = figures.segment_onto_plane([1.0, 0.5, 2.0], [1.0, 1.0, 1.0], 2.0, (0.0, 0.0, 1.0, 0.0))
+    try:
+        legend = dict(export.figure_legend(figure))
+    finally:
+        figure.close()
+    assert legend[PALETTE.projected] == "t, P₁, Q₁"
+    assert set(legend[PALETTE.P].split(", ")) == {"l", "P"}  # PQ is drawn in P's colour
+    assert legend[PALETTE.plane] == "plane"

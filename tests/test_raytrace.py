@@ -358,3 +358,45 @@ if __name__ == "__main__":
         REFERENCE.parent.mkdir(parents=True, exist_ok=True)
         Image.fromarray(_to_bytes(rt.render(rt.lecture_scene(), *REFERENCE_SIZE))).save(REFERENCE)
         print(f"wrote {REFERENCE.relative_to(ROOT)}")
+
+
+# --------------------------------------------------------------------------------------
+# Supersampling
+# --------------------------------------------------------------------------------------
+
+
+def test_one_sample_is_the_plain_render():
+    scene = rt.lecture_scene()
+    assert np.array_equal(rt.render(scene, 32, 18, samples=1), rt.render(scene, 32, 18))
+
+
+def test_four_samples_average_the_rays_of_an_image_twice_as_fine():
+    """The 2 × 2 sub-pixel grid of a W × H image is exactly the pixel centres of a 2W × 2H
+    image of the same screen: pixel (i, j) at samples=4 is the mean of that image's block
+    (2i..2i+1, 2j..2j+1)."""
+    scene = rt.lecture_scene()
+    width, height = 32, 18
+    fine = rt.render(scene, 2 * width, 2 * height)
+    blocks = fine.reshape(height, 2, width, 2, 3).mean(axis=(1, 3))
+    np.testing.assert_allclose(rt.render(scene, width, height, samples=4), blocks, atol=1e-9)
+
+
+def test_supersampling_smooths_the_checkerboard_towards_the_horizon():
+    """Towards the horizon the squares get smaller than a pixel; one ray per pixel then
+    jumps between the two colours from pixel to pixel, several rays mix them."""
+    scene = rt.lecture_scene()
+    width, height = 160, 90
+    plain = rt.render(scene, width, height, shadows=False, bounce=False)
+    smooth = rt.render(scene, width, height, shadows=False, bounce=False, samples=16)
+    hits = rt.trace(scene, width, height)
+    ground = hits.index == len(scene.spheres)
+    far = ground & (hits.t > 8.0)
+    assert far.sum() > 100
+    jumps = lambda image: np.abs(np.diff(image, axis=1))[far[:, 1:] & far[:, :-1]].mean()  # noqa: E731
+    assert jumps(smooth) < 0.7 * jumps(plain)
+
+
+@pytest.mark.parametrize("samples", [0, 2, 3, 65, 2.5, "4"])
+def test_samples_must_be_a_square_count(samples):
+    with pytest.raises((ValueError, TypeError), match="samples"):
+        rt.render(rt.lecture_scene(), 8, 6, samples=samples)
