@@ -87,15 +87,7 @@ def _tallest_slides(page, screenshot: Path) -> dict[tuple[int, int], dict]:
     return seen
 
 
-# Notebooks 06 and 07 are being rewritten elsewhere; their slides are split afterwards.
-_NOT_YET_SPLIT = {"06_when_the_textbook_formula_fails", "07_ray_tracing_the_lecture_scene"}
-
-
-@pytest.mark.parametrize(
-    "notebook",
-    [pytest.param(path, marks=pytest.mark.xfail(reason="slides not split yet", strict=False))
-     if path.stem in _NOT_YET_SPLIT else path for path in _lecture_notebooks()],
-    ids=lambda path: path.stem)
+@pytest.mark.parametrize("notebook", _lecture_notebooks(), ids=lambda path: path.stem)
 def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F811
     base, token, _ = lab_server  # the server runs on a copy of notebooks/
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
