@@ -124,7 +124,7 @@ def _explorer_scene():
 
     plotter = interactive.explore_ray_sphere(backend="static").plotter
     # An explorer's moving parts record no roles: its legend is written out here.
-    plotter.course_legend = [(PALETTE.sphere, "sphere"), (PALETTE.camera, "eye E"),
+    plotter._course_legend = [(PALETTE.sphere, "sphere"), (PALETTE.camera, "eye E"),
                              (PALETTE.ray, "ray v̂"), (PALETTE.P, "P1, the hit the eye sees"),
                              (PALETTE.unseen, "P2, the exit (not visible)")]
     return plotter
@@ -190,7 +190,8 @@ def figure_legend(plotter) -> list[tuple[str, str]]:
     A :class:`course.figures.CourseFigure` records what it shows (``figure.items``):
     one entry per colour of the palette, naming the items drawn in it by their labels
     (P₁, Q₁, t) or, where they have none, their names without a running number (sphere,
-    ray P). Another plotter may carry its own list as ``plotter.course_legend``.
+    ray P). Another plotter may carry its own list as ``plotter._course_legend`` (PyVista
+    allows new attributes on a plotter only when they are private).
 
     Examples
     --------
@@ -202,8 +203,8 @@ def figure_legend(plotter) -> list[tuple[str, str]]:
     """
     from course.figures import PALETTE
 
-    if getattr(plotter, "course_legend", None) is not None:
-        return list(plotter.course_legend)
+    if getattr(plotter, "_course_legend", None) is not None:
+        return list(plotter._course_legend)
     texts: dict[str, list[str]] = {}
     for name, item in getattr(plotter, "items", {}).items():
         text = item.label or re.sub(r"\s+\d+$", "", name)

@@ -204,3 +204,17 @@ def test_figure_legend_names_each_colour_once_from_what_the_figure_shows():
     assert legend[PALETTE.projected] == "t, P₁, Q₁"
     assert set(legend[PALETTE.P].split(", ")) == {"l", "P"}  # PQ is drawn in P's colour
     assert legend[PALETTE.plane] == "plane"
+
+
+@pytest.mark.parametrize("name", list(export.SCENES))
+def test_every_key_scene_has_a_colour_legend(name):
+    plotter = export.SCENES[name].build()
+    try:
+        legend = export.figure_legend(plotter)
+    finally:
+        plotter.close()
+    assert len(legend) >= 3, legend
+    colours = [colour for colour, _ in legend]
+    assert len(set(colours)) == len(colours)  # one entry per colour
+    assert all(re.fullmatch(r"#[0-9A-Fa-f]{6}", colour) for colour in colours)
+    assert all(text for _, text in legend)
