@@ -16,7 +16,7 @@ lab: setup
 
 # The browser test (tests/test_browser.py) drives Debian's Chromium.
 test:
-	EXTRA_OS_PACKAGES="chromium chromium-driver" bash scripts/setup.sh
+	EXTRAS=test,grading EXTRA_OS_PACKAGES="chromium chromium-driver" bash scripts/setup.sh
 	$(VENV)/bin/python -m pytest
 
 benchmark:

@@ -24,7 +24,8 @@ def _requirement(line: str) -> tuple[str, str]:
 
 def _pyproject_requirements() -> dict[str, str]:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    lines = list(project["dependencies"]) + list(project["optional-dependencies"]["test"])
+    extras = project["optional-dependencies"]
+    lines = list(project["dependencies"]) + list(extras["test"]) + list(extras["grading"])
     return dict(_requirement(line) for line in lines)
 
 
