@@ -58,6 +58,8 @@ from pathlib import Path
 
 import nbformat
 
+from course.points import with_points
+
 __all__ = [
     "ROOT", "SOURCE_DIR", "SOLUTIONS_DIR", "STUDENT_DIR",
     "MarkerError", "student_version", "solution_version",
@@ -176,7 +178,7 @@ def _version(source: nbformat.NotebookNode, name: str, student: bool) -> nbforma
         if first.startswith("# "):
             cells[0].source = first + " (solutions)" + ("\n" + rest if rest else "")
     notebook.cells = cells
-    return notebook
+    return with_points(notebook)
 
 
 def student_version(source: nbformat.NotebookNode, name: str = "notebook") -> nbformat.NotebookNode:
