@@ -1,0 +1,369 @@
+"""Autograders and the student release, from the same exercise sources.
+
+``python -m course.exercises autograder OUT/ [--seed N] [--no-zip]`` writes, for each set
+``exercises/source/NN_topic.ipynb``:
+
+* ``OUT/NN_topic/grading.json``: the exercises, their points, which check of
+  :mod:`course.checks` judges each, the names of the answers (e.g. ``a``), the given
+  data (recorded by running the solution version), and for each function exercise its
+  graded cases (``exercises/graded_cases.py`` with a seed known only to this
+  autograder). ``python -m course.grade`` reads it.
+* ``OUT/NN_topic/autograder.zip``: the same tests as an otter-grader autograder
+  (exception-based test files, ``otter generate``), ready for Gradescope or for
+  ``otter run -a autograder.zip NN_topic.ipynb``. Each test calls the same check
+  as the notebook's check cell, so a ✗ carries the same hint.
+* ``OUT/NN_topic/NN_topic.ipynb``: the matching student notebook (the one in
+  ``notebooks/exercises/student/``, its check cells tagged for otter so that each
+  test runs where its check cell stands).
+
+``python -m course.exercises release OUT/ [--today YYYY-MM-DD]`` writes what students
+get: the lecture notebooks, the student exercise notebooks, the package (``course/``
+without this module and the grader) and the project files. It contains no solutions,
+no hidden tests and no autograder, except the solutions of a set whose source's
+metadata ``course.solutions_release`` date (``"2027-01-15"``) is on or before today.
+"""
+
+from __future__ import annotations
+
+import datetime as _datetime
+import importlib.util
+import json
+import secrets
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import nbformat
+
+from course import wire
+from course.points import check_call, graded_items
+
+__all__ = ["build_autograders", "grading_specification", "release", "otter_test", "RELEASE_EXCLUDED"]
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCE_DIR = ROOT / "exercises" / "source"
+GRADED_CASES = ROOT / "exercises" / "graded_cases.py"
+
+#: Files of the package that stay out of the student release: the grader and the autograder builder.
+RELEASE_EXCLUDED = ("autograder.py", "grade.py")
+
+
+def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int]) -> set[str]:
+    """The names a section's solution markers assign (``a = 3  ### SOLUTION``, a function body)."""
+    import ast
+    names: set[str] = set()
+    for index in section_cells:
+        cell = notebook.cells[index]
+        if cell.cell_type != "code":
+            continue
+        lines = cell.source.split("\n")
+        for number, line in enumerate(lines):
+            if "### SOLUTION" in line and "=" in line:
+                target = line.split("=", 1)[0]
+                names.update(part.strip() for part in target.split(",") if part.strip().isidentifier())
+            if "### BEGIN SOLUTION" in line:
+                for previous in reversed(lines[:number]):
+                    stripped = previous.strip()
+                    if stripped.startswith("def "):
+                        names.add(stripped[4:].split("(", 1)[0].strip())
+                        break
+        try:
+            tree = ast.parse(cell.source)
+        except SyntaxError:
+            continue
+        del tree
+    return names
+
+
+def _sections(notebook: nbformat.NotebookNode) -> dict[str, list[int]]:
+    import re
+    heading = re.compile(r"^##\s+(\d+\.\d+)\s")
+    sections: dict[str, list[int]] = {}
+    current = None
+    for index, cell in enumerate(notebook.cells):
+        if cell.cell_type == "markdown":
+            match = heading.match(cell.source.split("\n", 1)[0])
+            current = match.group(1) if match else (None if cell.source.startswith("## ") else current)
+        if current is not None:
+            sections.setdefault(current, []).append(index)
+    return sections
+
+
+def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) -> dict[str, list]:
+    """Run a (solution) notebook in a fresh process; the values of ``expressions`` at each check cell."""
+    from course import grade
+    specification = {"exercises": []}
+    items = graded_items(notebook)
+    cells = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
+    code_index = {}
+    for index, cell in enumerate(notebook.cells):
+        if cell.cell_type == "code":
+            code_index[index] = len(code_index)
+    captures = {code_index[item.cell]: [(item.id, expressions[item.id])] for item in items}
+    del specification
+    context = grade._context()
+    student_end, grader_end = context.Pipe(duplex=True)
+    with tempfile.TemporaryDirectory(prefix="course-record-") as workdir:
+        process = context.Process(target=grade._submission_main, daemon=True,
+                                  args=(student_end, cells, captures, [], workdir, 600.0))
+        process.start()
+        student_end.close()
+        recorded: dict[str, list] = {}
+        errors = []
+        while True:
+            try:
+                message = wire.loads(grader_end.recv_bytes())
+            except EOFError:
+                break
+            if "capture" in message:
+                recorded[message["capture"]] = message["values"]
+            elif "error" in message:
+                errors.append(message)
+            elif "done" in message:
+                break
+        grader_end.close()
+        process.join(10)
+        if process.is_alive():
+            process.kill()
+    if errors:
+        raise RuntimeError(f"the solution notebook raised while recording its given data: {errors}")
+    return recorded
+
+
+def _load_graded_cases():
+    specification = importlib.util.spec_from_file_location("graded_cases", GRADED_CASES)
+    module = importlib.util.module_from_spec(specification)
+    specification.loader.exec_module(module)
+    return module
+
+
+def grading_specification(source_path: Path, seed: int) -> dict:
+    """The grading specification of one exercise source (what ``grading.json`` holds)."""
+    from course.exercises import solution_version
+    source = nbformat.read(source_path, as_version=4)
+    name = Path(source_path).stem
+    solution = solution_version(source, Path(source_path).name)
+    items = graded_items(solution)
+    sections = _sections(solution)
+    calls, expressions = {}, {}
+    for item in items:
+        call = check_call(solution.cells[item.cell].source)
+        calls[item.id] = call
+        import ast
+        expressions[item.id] = ([ast.unparse(argument) for argument in call.args]
+                                + [ast.unparse(keyword.value) for keyword in call.keywords])
+    recorded = _record(solution, expressions)
+    cases_module = _load_graded_cases()
+    exercises = []
+    for item in items:
+        call = calls[item.id]
+        # the solution markers are in the source; the solution version keeps every cell in place
+        answers = _answer_names(source, sections.get(item.section, []))
+        values = recorded[item.id]
+        arguments, keywords = [], {}
+        for position, argument in enumerate(call.args):
+            import ast
+            if isinstance(argument, ast.Name) and argument.id in answers:
+                arguments.append({"answer": argument.id})
+            else:
+                value = values[position]
+                if "missing" in value:
+                    raise RuntimeError(f"{name} {item.id}: the given data {ast.unparse(argument)} "
+                                       f"could not be recorded: {value['missing']}")
+                arguments.append({"given": value["value"], "shown": ast.unparse(argument)})
+        for offset, keyword in enumerate(call.keywords):
+            keywords[keyword.arg] = {"given": values[len(call.args) + offset]["value"]}
+        if not any("answer" in argument for argument in arguments):
+            raise RuntimeError(f"{name} {item.id}: no argument of the check cell is an answer "
+                               "(a name assigned by a ### SOLUTION line or a solution function)")
+        graded = None
+        if item.check in cases_module.GENERATORS:
+            graded = [{"arguments": wire.encode(tuple(arguments_), []), "description": description}
+                      for arguments_, description in cases_module.graded_cases(item.check, seed)]
+        exercises.append({"id": item.id, "title": item.title, "points": item.points, "check": item.check,
+                          "occurrence": item.occurrence, "arguments": arguments, "keywords": keywords,
+                          "graded_cases": graded})
+    return {"set": name, "title": source.cells[0].source.split("\n", 1)[0].lstrip("# "),
+            "seed": seed, "exercises": exercises}
+
+
+# --------------------------------------------------------------------------------------
+# otter-grader
+# --------------------------------------------------------------------------------------
+
+
+def _test_name(exercise_id: str) -> str:
+    return "ex" + exercise_id.replace(".", "_")
+
+
+_TEST_FILE = '''\
+"""Exercise {id}: {title} (generated by python -m course.exercises autograder)."""
+
+from otter.test_files import test_case
+
+OK_FORMAT = False
+
+name = "{name}"
+points = {points}
+
+EXERCISE = {exercise}
+
+
+@test_case(points={points}, hidden=False)
+def test_{name}(env):
+    from course.autograder import otter_test
+    otter_test(env, EXERCISE)
+'''
+
+
+def otter_test(env: dict, exercise: dict) -> None:
+    """An otter test: judge one exercise with the answers in ``env``; AssertionError(hint) if wrong.
+
+    The given data and graded cases come from ``exercise`` (the autograder), never from
+    the notebook; the check is the same one the notebook's check cell calls.
+    """
+    from course import checks
+    from course.grade import _PRACTICE_CASES, _feedback_row, _judge_function
+    arguments, keywords = [], {}
+    for argument in exercise["arguments"]:
+        if "answer" in argument:
+            if argument["answer"] not in env:
+                raise AssertionError(f"`{argument['answer']}` is not defined: run the exercise's cells")
+            arguments.append(env[argument["answer"]])
+        else:
+            arguments.append(wire.decode(argument["given"]))
+    for key, argument in exercise.get("keywords", {}).items():
+        keywords[key] = wire.decode(argument["given"])
+    if exercise["check"] in _PRACTICE_CASES and len(arguments) == 1 and not keywords:
+        feedback = _judge_function(checks, exercise, arguments[0])
+    else:
+        feedback = getattr(checks, exercise["check"])(*arguments, **keywords)
+    status, message = _feedback_row(feedback)
+    if status != "correct":
+        raise AssertionError(("✗ " if status == "wrong" else "… ") + message)
+
+
+def _otter_student_notebook(student: nbformat.NotebookNode, specification: dict) -> nbformat.NotebookNode:
+    """The student notebook with each check cell tagged to run its otter test right after it."""
+    import copy
+    notebook = copy.deepcopy(student)
+    items = {item.cell: item for item in graded_items(notebook)}
+    for index, item in items.items():
+        notebook.cells[index].metadata["otter"] = {"tests": [_test_name(item.id)]}
+    notebook.metadata["otter"] = {"assignment_name": specification["set"]}
+    return notebook
+
+
+def _requirements() -> str:
+    import tomllib
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    lines = [line for line in project["dependencies"]
+             if not line.startswith(("jupyterlab", "trame", "ipywidgets", "pyvista", "vtk"))]
+    return "\n".join(lines) + "\n"
+
+
+def _otter_zip(specification: dict, target: Path) -> Path:
+    with tempfile.TemporaryDirectory(prefix="course-otter-") as scratch:
+        scratch = Path(scratch)
+        tests = scratch / "tests"
+        tests.mkdir()
+        for exercise in specification["exercises"]:
+            name = _test_name(exercise["id"])
+            (tests / f"{name}.py").write_text(_TEST_FILE.format(
+                id=exercise["id"], title=exercise["title"].replace('"', "'"), name=name,
+                points=exercise["points"], exercise=repr(json.loads(json.dumps(exercise)))), encoding="utf-8")
+        (scratch / "requirements.txt").write_text(_requirements(), encoding="utf-8")
+        (scratch / "otter_config.json").write_text(json.dumps({
+            "assignment_name": specification["set"], "lang": "python", "show_stdout": False,
+            "show_hidden": True, "print_summary": True}, indent=1), encoding="utf-8")
+        package = scratch / "course"
+        shutil.copytree(ROOT / "course", package, ignore=shutil.ignore_patterns("__pycache__", "vendor"))
+        output = target / "autograder.zip"
+        command = [sys.executable, "-m", "otter", "generate", "-t", "tests", "-o", str(output.resolve()),
+                   "-r", "requirements.txt", "-c", "otter_config.json", "--no-environment", "course"]
+        result = subprocess.run(command, cwd=scratch, capture_output=True, text=True)
+        if result.returncode != 0:
+            raise RuntimeError(f"otter generate failed: {result.stderr[-2000:]}")
+    return output
+
+
+def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = None,
+                      otter_zip: bool = True) -> list[Path]:
+    """Write ``OUT/<set>/grading.json``, ``autograder.zip`` and the student notebook for every set."""
+    from course.exercises import _sources, student_version
+    out = Path(out)
+    seed = secrets.randbits(48) if seed is None else int(seed)
+    written = []
+    for path in _sources(names):
+        specification = grading_specification(path, seed)
+        folder = out / path.stem
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / "grading.json").write_text(json.dumps(specification, ensure_ascii=False, indent=1),
+                                             encoding="utf-8")
+        student = student_version(nbformat.read(path, as_version=4), path.name)
+        nbformat.write(_otter_student_notebook(student, specification), folder / path.name)
+        written += [folder / "grading.json", folder / path.name]
+        if otter_zip:
+            written.append(_otter_zip(specification, folder))
+    return written
+
+
+# --------------------------------------------------------------------------------------
+# The student release
+# --------------------------------------------------------------------------------------
+
+
+def _release_date(source: nbformat.NotebookNode, name: str) -> _datetime.date | None:
+    value = source.get("metadata", {}).get("course", {}).get("solutions_release")
+    if value is None:
+        return None
+    try:
+        return _datetime.date.fromisoformat(str(value))
+    except ValueError:
+        raise ValueError(f"{name}: course.solutions_release must be a date YYYY-MM-DD, not {value!r}") from None
+
+
+def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
+    """Write the student release into OUT (see the module docstring); the paths written."""
+    from course.exercises import SOLUTIONS_DIR, STUDENT_DIR, _sources
+    out = Path(out)
+    today = today or _datetime.date.today()
+    if out.exists() and any(out.iterdir()):
+        raise ValueError(f"the release folder {out} is not empty")
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    shutil.copytree(ROOT / "course", out / "course",
+                    ignore=shutil.ignore_patterns("__pycache__", *RELEASE_EXCLUDED))
+    written.append(out / "course")
+    (out / "notebooks" / "exercises" / "student").mkdir(parents=True)
+    for notebook in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        shutil.copy(notebook, out / "notebooks" / notebook.name)
+        written.append(out / "notebooks" / notebook.name)
+    for path in _sources():
+        student = STUDENT_DIR / path.name
+        shutil.copy(student, out / "notebooks" / "exercises" / "student" / path.name)
+        written.append(out / "notebooks" / "exercises" / "student" / path.name)
+        date = _release_date(nbformat.read(path, as_version=4), path.name)
+        if date is not None and date <= today:
+            target = out / "notebooks" / "exercises" / "solutions" / path.name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy(SOLUTIONS_DIR / path.name, target)
+            written.append(target)
+    for name in ("README.md", "LICENSE", "pyproject.toml", "environment.yml"):
+        if (ROOT / name).exists():
+            shutil.copy(ROOT / name, out / name)
+            written.append(out / name)
+    return written
+
+
+def _timestamp() -> str:
+    return time.strftime("%Y-%m-%d %H:%M:%S")
+
+
+def _is_today(value: Any) -> bool:
+    return value == _datetime.date.today()

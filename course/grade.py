@@ -1,0 +1,880 @@
+"""Grade a folder of submitted exercise notebooks: ``python -m course.grade SUBMISSIONS --out OUT``.
+
+``SUBMISSIONS/<student>/<NN_topic>.ipynb`` are graded against the autograders that
+``python -m course.exercises autograder AUTOGRADER/`` writes (``--autograder``; without
+it they are built first, into ``OUT/autograder/``, with a fresh secret seed). The
+grader writes
+
+* ``OUT/grades.csv``: ``student,notebook,exercise,points,max_points,status,message``,
+  one row per exercise of each submission (status ``correct``, ``wrong``,
+  ``unanswered`` or ``not graded``);
+* ``OUT/feedback/<student>/<NN_topic>.md``: each exercise's verdict and hint, and why
+  anything was not graded;
+* ``OUT/failures.csv``: ``student,notebook,problem`` for submissions that could not
+  be graded fully (a corrupt file, a notebook of another set, a time limit, a
+  process that ended);
+* ``OUT/summary.md``: per exercise the class average and how many students fell
+  into each trap (the same text is printed).
+
+How a submission is graded
+--------------------------
+Each submission runs in its own fresh process, in its own temporary folder, with
+its output discarded (:func:`_run_submission`). That process runs the notebook's
+code cells in order; where a check cell stands, it does not run the check but
+sends the exercise's answer (the value of the names the autograder names, e.g.
+``a``) to the grader as plain data (:mod:`course.wire`). A separate grading
+process, which never runs student code, rebuilds the answer, takes the
+exercise's given data from the autograder (not from the submission), and calls
+the same check of :mod:`course.checks` a student sees in the notebook, so a ✗
+comes with the same hint. A function answer stays in the submission's process:
+the grader calls it on the hidden cases through the connection, each call under
+:data:`FUNCTION_TIME_LIMIT`, and judges what comes back. After the practice
+cases of :mod:`course.checks`, a function is also run on the autograder's
+graded cases (fixed and seeded random ones), which students do not have.
+
+Student code therefore cannot change its grade: replacing ``checks``' functions,
+writing ``grades.csv`` files or printing "TOTAL SCORE" happens in the
+submission's process, which the grader only asks for answers; every verdict and
+every file of OUT is made on the grader's side.
+
+Limits
+------
+* :data:`TIME_LIMIT` (60 s, ``--time-limit``): the notebook's cells may run this
+  long; then the running cell is interrupted, the exercises reached so far are
+  graded and the others get 0 with the reason. A process that does not stop is
+  ended :data:`KILL_GRACE` seconds later.
+* :data:`FUNCTION_TIME_LIMIT` (2 s, ``--function-time-limit``): one call of a
+  student's function on one hidden case.
+* :data:`OUTPUT_LIMIT`: output a submission prints is discarded (the first 10 kB
+  are kept for its feedback).
+
+Parallel and in containers
+--------------------------
+Submissions are graded ``--jobs`` at a time (default: the number of cores). On
+POSIX systems every process is forked from one server process that has already
+imported NumPy, SymPy and the course (a fresh, empty process for each
+submission that starts in milliseconds); elsewhere each is a new interpreter.
+``--docker`` grades with otter-grader's ``otter grade`` in Docker containers
+(one per submission, the course's autograder zips), which is how a course scales
+past one machine; it needs a running Docker daemon and says so when there is none.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import multiprocessing
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from collections import Counter
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import nbformat
+
+from course import wire
+from course.points import check_call
+
+__all__ = [
+    "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE", "OUTPUT_LIMIT",
+    "Row", "Failure", "Gradebook", "grade", "load_autograders", "summary", "main",
+]
+
+#: Seconds a submission's cells may run in total before the running cell is interrupted.
+TIME_LIMIT = 60.0
+#: Seconds one call of a student's function on one hidden case may take.
+FUNCTION_TIME_LIMIT = 2.0
+#: Seconds between interrupting a submission and ending its process.
+KILL_GRACE = 5.0
+#: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
+OUTPUT_LIMIT = 10_000
+
+#: The modules the grading server imports once, before forking a process per submission.
+_PRELOAD = ["numpy", "sympy", "course.numeric", "course.symbolic", "course.checks",
+            "course.wire", "course.grade", "IPython.core.interactiveshell"]
+
+# Exercises whose answer is a function: the module constant in course.checks holding
+# the practice cases, replaced by the graded cases in the grader's own process.
+_PRACTICE_CASES = {
+    "project_point_function": "_PROJECT_POINT_CASES",
+    "image_length_function": "_IMAGE_LENGTH_CASES",
+    "perspective_point_function": "_PERSPECTIVE_CASES",
+    "sphere_point_function": "_SPHERE_CASES",
+    "visible_distance_function": "_VISIBLE_CASES",
+}
+
+
+# ======================================================================================
+# Results
+# ======================================================================================
+
+
+@dataclass
+class Row:
+    """One exercise of one submission: a row of ``grades.csv``."""
+
+    student: str
+    notebook: str
+    exercise: str
+    points: float
+    max_points: float
+    status: str
+    message: str
+
+
+@dataclass
+class Failure:
+    """A submission that could not be graded fully, and why."""
+
+    student: str
+    notebook: str
+    problem: str
+
+
+@dataclass
+class Gradebook:
+    """Everything a batch produced, as written to OUT."""
+
+    rows: list[Row] = field(default_factory=list)
+    failures: list[Failure] = field(default_factory=list)
+    seconds: float = 0.0
+    submissions: int = 0
+
+
+# ======================================================================================
+# The submission's side (runs student code; sends only data)
+# ======================================================================================
+
+
+class _BoundedOutput(io.TextIOBase):
+    """A stream that keeps the first ``limit`` characters and counts the rest."""
+
+    def __init__(self, limit: int) -> None:
+        self.kept: list[str] = []
+        self.size = 0
+        self.limit = limit
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: Any) -> int:
+        text = str(text)
+        if self.size < self.limit:
+            self.kept.append(text[: self.limit - self.size])
+        self.size += len(text)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+def _capture(expressions: Sequence[str], namespace: dict, functions: list) -> list:
+    values = []
+    for expression in expressions:
+        try:
+            value = eval(expression, namespace)  # the autograder's answer name, e.g. "a"
+        except BaseException as problem:  # noqa: BLE001 - anything the answer's code raises
+            values.append({"missing": f"{type(problem).__name__}: {problem}"[:500]})
+            continue
+        try:
+            values.append({"value": wire.encode(value, functions)})
+        except BaseException as problem:  # noqa: BLE001
+            values.append({"missing": f"the answer could not be read: {type(problem).__name__}"})
+    return values
+
+
+def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[tuple[str, list[str]]]],
+                    at_end: list[tuple[str, list[str]]], workdir: str, time_limit: float) -> None:
+    """Run a submission's cells in this (fresh) process; answer the grader's calls.
+
+    Messages sent: ``{"cell": i}`` before each cell, ``{"error": …}`` when a cell raises,
+    ``{"capture": key, "values": […]}`` at each check cell, ``{"done": …}`` at the end;
+    then it answers ``{"call": f, "args": […]}`` with ``{"returned": …}`` or
+    ``{"raised": [type, message]}`` until the grader closes the connection.
+    """
+    try:
+        os.chdir(workdir)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        stdin = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(stdin, 0)
+    except OSError:
+        pass
+    output = _BoundedOutput(OUTPUT_LIMIT)
+    sys.stdout = sys.stderr = output
+    sys.stdin = io.StringIO()
+    send = channel.send_bytes
+
+    from IPython.core.interactiveshell import InteractiveShell
+    shell = InteractiveShell.instance(colors="nocolor")
+    namespace = shell.user_ns
+    functions: list = []
+
+    interrupted = threading.Event()
+
+    def interrupt() -> None:
+        interrupted.set()
+        import _thread
+        _thread.interrupt_main()
+
+    watchdog = threading.Timer(time_limit, interrupt)
+    watchdog.daemon = True
+    watchdog.start()
+    stopped_at = None
+    try:
+        for index, source in enumerate(cells):
+            if interrupted.is_set():
+                stopped_at = index
+                break
+            if index in captures:
+                for key, expressions in captures[index]:
+                    send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
+                continue
+            send(wire.dumps({"cell": index}))
+            result = shell.run_cell(source, store_history=False, silent=False)
+            error = result.error_in_exec or result.error_before_exec
+            if interrupted.is_set():
+                stopped_at = index
+                break
+            if error is not None:
+                send(wire.dumps({"error": index, "type": type(error).__name__, "message": str(error)[:300]}))
+    except KeyboardInterrupt:
+        stopped_at = -1 if stopped_at is None else stopped_at
+    watchdog.cancel()
+    for key, expressions in at_end:
+        send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
+    send(wire.dumps({"done": {"stopped_at": stopped_at, "output_size": output.size}}))
+    _serve_calls(channel, functions)
+
+
+def _serve_calls(channel: Any, functions: list) -> None:
+    while True:
+        try:
+            request = wire.loads(channel.recv_bytes())
+        except (EOFError, OSError):
+            break
+        try:
+            function = functions[int(request["call"])]
+            arguments = wire.decode(request["args"])
+        except Exception as problem:  # noqa: BLE001 - a grader bug, reported back
+            channel.send_bytes(wire.dumps({"raised": ["GraderError", str(problem)]}))
+            continue
+        try:
+            returned = function(*arguments)
+            reply = {"returned": wire.encode(returned, [])}
+        except BaseException as problem:  # noqa: BLE001 - SystemExit and KeyboardInterrupt too
+            reply = {"raised": [type(problem).__name__, str(problem)[:500]]}
+        channel.send_bytes(wire.dumps(reply))
+    os._exit(0)
+
+
+def _submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
+                     workdir: str, time_limit: float) -> None:
+    try:
+        _run_submission(channel, cells, captures, at_end, workdir, time_limit)
+    finally:
+        os._exit(0)
+
+
+# ======================================================================================
+# The grader's side (never runs student code)
+# ======================================================================================
+
+
+class _SubmissionGone(Exception):
+    """The submission's process ended or was stopped; its functions cannot be called."""
+
+
+def _exception_named(name: Any) -> type[Exception]:
+    text = "".join(character for character in str(name) if character.isalnum() or character == "_")[:40]
+    return type(text or "Exception", (Exception,), {})
+
+
+class _Submission:
+    """The grader's end of the connection to a submission's process."""
+
+    def __init__(self, channel: Any, process_id: int, function_time_limit: float) -> None:
+        self.channel = channel
+        self.process_id = process_id
+        self.function_time_limit = function_time_limit
+        self.gone: str | None = None
+        self.lock = threading.Lock()
+
+    def stop(self, reason: str) -> None:
+        if self.gone is None:
+            self.gone = reason
+        try:
+            os.kill(self.process_id, getattr(signal, "SIGKILL", signal.SIGTERM))
+        except OSError:
+            pass
+
+    def receive(self, timeout: float) -> Any:
+        """The next message, None at the end of the connection, or TimeoutError."""
+        if not self.channel.poll(max(timeout, 0.0)):
+            raise TimeoutError
+        try:
+            return wire.loads(self.channel.recv_bytes())
+        except (EOFError, OSError):
+            return None
+
+    def function(self, index: int) -> Any:
+        submission = self
+
+        def call(*arguments: Any) -> Any:
+            with submission.lock:
+                if submission.gone is not None:
+                    raise _SubmissionGone(submission.gone)
+                try:
+                    submission.channel.send_bytes(wire.dumps({"call": index, "args": wire.encode(list(arguments))}))
+                    reply = submission.receive(submission.function_time_limit)
+                except TimeoutError:
+                    limit = f"{submission.function_time_limit:g}"
+                    submission.stop(f"your function took longer than {limit} s on an earlier case")
+                    raise _exception_named("TimeoutError")(
+                        f"your function took longer than {limit} s: is there an endless loop?") from None
+                except (OSError, EOFError):
+                    reply = None
+                if reply is None:
+                    submission.stop("the notebook's process ended while your function ran")
+                    raise _SubmissionGone("the notebook's process ended while your function ran "
+                                          "(os._exit or a crash)")
+            if "raised" in reply:
+                name, message = reply["raised"]
+                raise _exception_named(name)(message)
+            return wire.decode(reply.get("returned"))
+
+        call.__name__ = f"student_function_{index}"
+        return call
+
+
+def _given(argument: dict) -> Any:
+    return wire.decode(argument["given"])
+
+
+def _feedback_row(feedback: Any) -> tuple[str, str]:
+    status = getattr(feedback, "status", None)
+    message = getattr(feedback, "message", None)
+    if status not in {"correct", "wrong", "unanswered"} or not isinstance(message, str):
+        return "wrong", f"the check gave no verdict: {feedback!r}"[:300]
+    return status, message
+
+
+def _judge_function(checks: Any, exercise: dict, function: Any) -> Any:
+    """The practice cases first (the student's own hints), then the graded cases."""
+    check = getattr(checks, exercise["check"])
+    feedback = check(function)
+    constant = _PRACTICE_CASES.get(exercise["check"])
+    graded = exercise.get("graded_cases")
+    if not getattr(feedback, "passed", False) or not graded or constant is None:
+        return feedback
+    practice = getattr(checks, constant)
+    case_type = type(practice[0])
+    cases = tuple(case_type(tuple(wire.decode(case["arguments"])), case["description"],
+                            float(case.get("rtol", practice[0].rtol))) for case in graded)
+    setattr(checks, constant, cases)
+    try:
+        return check(function)
+    finally:
+        setattr(checks, constant, practice)
+
+
+def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, str]:
+    from course import checks
+    answers = iter(values)
+    arguments, keywords = [], {}
+    for argument in exercise["arguments"]:
+        if "answer" in argument:
+            captured = next(answers)
+            if "missing" in captured:
+                return "wrong", (f"your answer `{argument['answer']}` could not be read when its check "
+                                 f"cell was reached: {captured['missing']}.")
+            arguments.append(wire.decode(captured["value"], submission.function))
+        else:
+            arguments.append(_given(argument))
+    for name, argument in exercise.get("keywords", {}).items():
+        keywords[name] = _given(argument)
+    if exercise["check"] in _PRACTICE_CASES and not keywords and len(arguments) == 1:
+        feedback = _judge_function(checks, exercise, arguments[0])
+    else:
+        feedback = getattr(checks, exercise["check"])(*arguments, **keywords)
+    return _feedback_row(feedback)
+
+
+def _grading_main(channel: Any, results: Any, autograder: dict, process_id: int,
+                  time_limit: float, function_time_limit: float) -> None:
+    """Collect a submission's answers, then judge each exercise; stream the verdicts."""
+    try:
+        _grade_answers(channel, results, autograder, process_id, time_limit, function_time_limit)
+    except BaseException:  # noqa: BLE001 - reported to the coordinator, never silent
+        try:
+            results.send_bytes(wire.dumps({"grader_error": traceback.format_exc()[-2000:]}))
+        except OSError:
+            pass
+    finally:
+        os._exit(0)
+
+
+def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int,
+                   time_limit: float, function_time_limit: float) -> None:
+    submission = _Submission(channel, process_id, function_time_limit)
+    captured: dict[str, list] = {}
+    last_cell, errors, ended, stopped = None, [], None, None
+    deadline = time.monotonic() + time_limit + KILL_GRACE
+    while True:
+        try:
+            message = submission.receive(deadline - time.monotonic())
+        except TimeoutError:
+            submission.stop(f"the notebook did not stop within {time_limit + KILL_GRACE:g} s")
+            ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}, and the process did not stop"
+            break
+        except wire.WireError:
+            continue
+        if message is None:
+            submission.gone = "the notebook's process ended"
+            ended = f"the notebook's process ended in cell {last_cell} (os._exit, exit() or a crash)"
+            break
+        if not isinstance(message, dict):
+            continue
+        if "cell" in message:
+            last_cell = message["cell"]
+        elif "error" in message:
+            errors.append(f"cell {message.get('error')} raised {message.get('type')}: {message.get('message')}")
+        elif "capture" in message and isinstance(message.get("values"), list):
+            captured.setdefault(str(message["capture"]), message["values"])
+        elif "done" in message:
+            stopped = (message["done"] or {}).get("stopped_at")
+            break
+    if stopped is not None:
+        ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}; the cell was interrupted"
+    results.send_bytes(wire.dumps({"log": {"errors": errors[:20], "ended": ended}}))
+    for exercise in autograder["exercises"]:
+        key = exercise["id"]
+        if key not in captured:
+            reason = (f"not reached: {ended}" if ended else
+                      "its check cell was not found in the notebook")
+            verdict = ("not graded", reason)
+        else:
+            answers = [value for value in captured[key] if isinstance(value, dict)]
+            wanted = sum(1 for argument in exercise["arguments"] if "answer" in argument)
+            if len(answers) != wanted:
+                verdict = ("not graded", "the answer sent for this exercise is not in the format")
+            else:
+                try:
+                    verdict = _judge(exercise, answers, submission)
+                except (wire.WireError, KeyError, TypeError, ValueError) as problem:
+                    verdict = ("wrong", f"your answer could not be read: {type(problem).__name__}: {problem}")
+        results.send_bytes(wire.dumps({"exercise": key, "status": verdict[0], "message": verdict[1]}))
+    submission.stop("graded")
+    results.send_bytes(wire.dumps({"finished": True}))
+
+
+# ======================================================================================
+# The coordinator
+# ======================================================================================
+
+
+def _context() -> multiprocessing.context.BaseContext:
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(_PRELOAD)
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def load_autograders(directory: Path) -> dict[str, dict]:
+    """The autograders written by ``python -m course.exercises autograder``, by set name."""
+    import json
+    directory = Path(directory)
+    found = {}
+    for path in sorted(directory.glob("*/grading.json")):
+        specification = json.loads(path.read_text(encoding="utf-8"))
+        found[specification["set"]] = specification
+    if not found:
+        raise SystemExit(f"no autograders in {directory}: run `python -m course.exercises autograder {directory}`")
+    return found
+
+
+def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str], dict, list, bool]:
+    """The code cells to run, where to capture each exercise's answer, and whether any was found."""
+    cells = [cell.source for cell in notebook.cells if cell.get("cell_type") == "code"
+             and isinstance(cell.get("source"), str)]
+    wanted = {(exercise["check"], exercise["occurrence"]): exercise for exercise in autograder["exercises"]}
+    captures: dict[int, list] = {}
+    seen: Counter = Counter()
+    found = set()
+    for index, source in enumerate(cells):
+        call = check_call(source)
+        if call is None:
+            continue
+        name = call.func.attr
+        exercise = wanted.get((name, seen[name]))
+        seen[name] += 1
+        if exercise is not None:
+            expressions = [argument["answer"] for argument in exercise["arguments"] if "answer" in argument]
+            captures.setdefault(index, []).append((exercise["id"], expressions))
+            found.add(exercise["id"])
+    at_end = [(exercise["id"], [argument["answer"] for argument in exercise["arguments"] if "answer" in argument])
+              for exercise in autograder["exercises"] if exercise["id"] not in found]
+    return cells, captures, at_end, bool(found)
+
+
+def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits: dict,
+               workroot: Path) -> tuple[list[Row], list[Failure], str]:
+    name = path.stem
+    autograder = autograders.get(name)
+    if autograder is None:
+        return [], [Failure(student, name, f"no autograder for a set named {name!r} "
+                                           f"(known: {', '.join(sorted(autograders))})")], ""
+
+    def rows_all(status: str, message: str) -> list[Row]:
+        return [Row(student, name, exercise["id"], 0, exercise["points"], status, message)
+                for exercise in autograder["exercises"]]
+
+    try:
+        notebook = nbformat.read(path, as_version=4)
+        cells, captures, at_end, found = _plan(notebook, autograder)
+    except Exception as problem:  # noqa: BLE001 - any unreadable file
+        reason = f"the file is not a readable notebook (.ipynb): {type(problem).__name__}: {str(problem)[:200]}"
+        return rows_all("not graded", reason), [Failure(student, name, reason)], ""
+    failures = []
+    if not found:
+        failures.append(Failure(student, name, f"none of the check cells of {name} are in this notebook: "
+                                               "is it another set's notebook, or were the checks deleted?"))
+    workdir = tempfile.mkdtemp(prefix="grade-", dir=workroot)
+    shutil.copy(path, Path(workdir) / path.name)
+    student_end, grader_end = context.Pipe(duplex=True)
+    results_receive, results_send = context.Pipe(duplex=False)
+    process = context.Process(target=_submission_main, daemon=True,
+                              args=(student_end, cells, captures, at_end, workdir, limits["time"]))
+    grader = None
+    verdicts: dict[str, tuple[str, str]] = {}
+    log: dict = {}
+    try:
+        process.start()
+        student_end.close()
+        grader = context.Process(target=_grading_main, daemon=True,
+                                 args=(grader_end, results_send, autograder, process.pid,
+                                       limits["time"], limits["function"]))
+        grader.start()
+        grader_end.close()
+        results_send.close()
+        functions = sum(1 for exercise in autograder["exercises"] if exercise["check"] in _PRACTICE_CASES)
+        cases = sum(len(exercise.get("graded_cases") or []) + 12 for exercise in autograder["exercises"]
+                    if exercise["check"] in _PRACTICE_CASES)
+        deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60
+                    + functions * 0 + cases * limits["function"])
+        grader_problem = None
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0 or not results_receive.poll(remaining):
+                grader_problem = "grading this notebook took longer than the grader's own limit"
+                break
+            try:
+                message = wire.loads(results_receive.recv_bytes())
+            except (EOFError, OSError):
+                grader_problem = "the grading process ended unexpectedly"
+                break
+            if "log" in message:
+                log = message["log"]
+            elif "exercise" in message:
+                verdicts[message["exercise"]] = (message["status"], message["message"])
+            elif "grader_error" in message:
+                grader_problem = "internal error in the grader: " + message["grader_error"]
+                break
+            elif "finished" in message:
+                break
+    finally:
+        for child in (grader, process):
+            if child is not None and child.is_alive():
+                child.kill()
+        for child in (grader, process):
+            if child is not None:
+                child.join(5)
+        results_receive.close()
+        shutil.rmtree(workdir, ignore_errors=True)
+    rows = []
+    for exercise in autograder["exercises"]:
+        status, message = verdicts.get(exercise["id"], ("not graded", grader_problem or "not graded"))
+        points = exercise["points"] if status == "correct" else 0
+        rows.append(Row(student, name, exercise["id"], points, exercise["points"], status, message))
+    if log.get("ended"):
+        failures.append(Failure(student, name, log["ended"]))
+    if grader_problem:
+        failures.append(Failure(student, name, grader_problem))
+    notes = "\n".join(f"- {error}" for error in log.get("errors", []))
+    return rows, failures, notes
+
+
+def _submissions(folder: Path) -> list[tuple[str, Path]]:
+    found = []
+    for student in sorted(path for path in Path(folder).iterdir() if path.is_dir()):
+        for notebook in sorted(student.glob("*.ipynb")):
+            found.append((student.name, notebook))
+    return found
+
+
+class _Progress:
+    """A one-line progress bar on stderr (plain lines when stderr is not a terminal)."""
+
+    def __init__(self, total: int, quiet: bool) -> None:
+        self.total, self.done, self.quiet = total, 0, quiet
+        self.start = time.monotonic()
+        self.lock = threading.Lock()
+        self.terminal = sys.stderr.isatty()
+
+    def step(self, label: str) -> None:
+        with self.lock:
+            self.done += 1
+            if self.quiet:
+                return
+            width = 30
+            filled = int(width * self.done / max(self.total, 1))
+            elapsed = time.monotonic() - self.start
+            rate = self.done / elapsed * 60 if elapsed > 0 else 0.0
+            line = (f"grading [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} "
+                    f"notebooks, {rate:.0f}/min  {label}")
+            if self.terminal:
+                print("\r" + line[:120].ljust(120), end="" if self.done < self.total else "\n",
+                      file=sys.stderr, flush=True)
+            else:
+                print(line, file=sys.stderr, flush=True)
+
+
+def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
+          time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
+          quiet: bool = False) -> Gradebook:
+    """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring)."""
+    if time_limit <= 0 or function_time_limit <= 0:
+        raise ValueError("the time limits must be positive numbers of seconds")
+    submissions, out = Path(submissions), Path(out)
+    if not submissions.is_dir():
+        raise ValueError(f"the submissions folder {submissions} does not exist")
+    work = _submissions(submissions)
+    jobs = jobs or os.cpu_count() or 1
+    context = _context()
+    limits = {"time": time_limit, "function": function_time_limit}
+    book = Gradebook(submissions=len(work))
+    progress = _Progress(len(work), quiet)
+    notes: dict[tuple[str, str], str] = {}
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="course-grade-") as workroot:
+        def one(item: tuple[str, Path]) -> tuple[list[Row], list[Failure], str, str, str]:
+            student, path = item
+            try:
+                rows, failures, note = _grade_one(context, student, path, autograders, limits, Path(workroot))
+            except Exception as problem:  # noqa: BLE001 - one bad submission never stops the batch
+                rows, failures, note = [], [Failure(student, path.stem, f"internal error: {problem!r}")], ""
+            progress.step(f"{student}/{path.name}")
+            return rows, failures, note, student, path.stem
+
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
+            for rows, failures, note, student, name in pool.map(one, work):
+                book.rows.extend(rows)
+                book.failures.extend(failures)
+                notes[(student, name)] = note
+    book.seconds = time.monotonic() - started
+    _write(book, out, notes)
+    return book
+
+
+# ======================================================================================
+# Writing OUT
+# ======================================================================================
+
+_SYMBOL = {"correct": "✓", "wrong": "✗", "unanswered": "…", "not graded": "–"}
+
+
+def _write(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "grades.csv", "w", newline="", encoding="utf-8") as file:
+        writer = csv.writer(file)
+        writer.writerow(["student", "notebook", "exercise", "points", "max_points", "status", "message"])
+        for row in book.rows:
+            writer.writerow([row.student, row.notebook, row.exercise, f"{row.points:g}",
+                             f"{row.max_points:g}", row.status, row.message])
+    with open(out / "failures.csv", "w", newline="", encoding="utf-8") as file:
+        writer = csv.writer(file)
+        writer.writerow(["student", "notebook", "problem"])
+        for failure in book.failures:
+            writer.writerow([failure.student, failure.notebook, failure.problem])
+    by_submission: dict[tuple[str, str], list[Row]] = {}
+    for row in book.rows:
+        by_submission.setdefault((row.student, row.notebook), []).append(row)
+    problems: dict[tuple[str, str], list[str]] = {}
+    for failure in book.failures:
+        problems.setdefault((failure.student, failure.notebook), []).append(failure.problem)
+    for (student, notebook), rows in by_submission.items():
+        folder = out / "feedback" / student
+        folder.mkdir(parents=True, exist_ok=True)
+        total = sum(row.points for row in rows)
+        most = sum(row.max_points for row in rows)
+        lines = [f"# {notebook}: {total:g} / {most:g} points", ""]
+        for problem in problems.get((student, notebook), []):
+            lines.append(f"**Note:** {problem}.")
+            lines.append("")
+        lines += ["| exercise | points | verdict |", "|---|---|---|"]
+        for row in rows:
+            message = row.message.replace("|", "\\|").replace("\n", " ")
+            lines.append(f"| {row.exercise} | {row.points:g} / {row.max_points:g} | "
+                         f"{_SYMBOL.get(row.status, '?')} {message} |")
+        note = notes.get((student, notebook))
+        if note:
+            lines += ["", "Cells that raised an error while grading:", "", note]
+        (folder / f"{notebook}.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (out / "summary.md").write_text(summary(book), encoding="utf-8")
+
+
+def _trap_name(message: str) -> str:
+    """A wrong answer's hint, shortened to its first clause: the trap it names."""
+    for separator in (": ", "; ", ". "):
+        head, found, _ = message.partition(separator)
+        if found and len(head) >= 12:
+            return head[:90]
+    return message[:90]
+
+
+def summary(book: Gradebook, traps_shown: int = 3) -> str:
+    """Per exercise: the class average and the most frequent ✗ hints (the traps students fell into)."""
+    by_exercise: dict[tuple[str, str], list[Row]] = {}
+    for row in book.rows:
+        by_exercise.setdefault((row.notebook, row.exercise), []).append(row)
+    students = len({row.student for row in book.rows})
+    lines = [f"# Class summary: {book.submissions} notebooks of {students} students "
+             f"graded in {book.seconds:.1f} s", ""]
+    lines += ["| set | exercise | average | ✓ | ✗ | not answered | not graded | traps fallen into (students) |",
+              "|---|---|---|---|---|---|---|---|"]
+    for (notebook, exercise), rows in sorted(by_exercise.items()):
+        count = Counter(row.status for row in rows)
+        average = sum(row.points for row in rows) / len(rows)
+        traps = Counter(_trap_name(row.message) for row in rows if row.status == "wrong")
+        shown = "; ".join(f"{name} ({number})" for name, number in traps.most_common(traps_shown))
+        lines.append(f"| {notebook} | {exercise} | {average:.2f} / {rows[0].max_points:g} | {count['correct']} | "
+                     f"{count['wrong']} | {count['unanswered']} | {count['not graded']} | "
+                     f"{shown.replace('|', '/')} |")
+    lines.append("")
+    if book.failures:
+        lines += [f"## Failures ({len(book.failures)})", ""]
+        lines += [f"- {failure.student}/{failure.notebook}: {failure.problem}" for failure in book.failures]
+    else:
+        lines.append("No failures.")
+    return "\n".join(lines) + "\n"
+
+
+# ======================================================================================
+# Docker (otter grade)
+# ======================================================================================
+
+
+def _docker_available() -> str | None:
+    """None when a Docker daemon answers; otherwise why not."""
+    if shutil.which("docker") is None:
+        return "the `docker` command is not installed"
+    try:
+        result = subprocess.run(["docker", "info", "--format", "{{.ServerVersion}}"],
+                                capture_output=True, text=True, timeout=20)
+    except (OSError, subprocess.TimeoutExpired) as problem:
+        return f"`docker info` failed: {problem}"
+    if result.returncode != 0:
+        return "no Docker daemon answers (`docker info` failed: " + result.stderr.strip()[:200] + ")"
+    return None
+
+
+def _grade_with_docker(submissions: Path, out: Path, autograder_dir: Path, jobs: int) -> int:
+    problem = _docker_available()
+    if problem is not None:
+        print(f"error: --docker needs a running Docker daemon, and {problem}. Grade without --docker "
+              "(a fresh process per submission on this machine), or start Docker.", file=sys.stderr)
+        return 2
+    status = 0
+    for zip_path in sorted(Path(autograder_dir).glob("*/autograder.zip")):
+        name = zip_path.parent.name
+        notebooks = sorted(Path(submissions).glob(f"*/{name}.ipynb"))
+        if not notebooks:
+            continue
+        target = Path(out) / "otter" / name
+        target.mkdir(parents=True, exist_ok=True)
+        command = [sys.executable, "-m", "otter", "grade", "-a", str(zip_path), "-o", str(target),
+                   "-n", name, "--containers", str(jobs), "--timeout", str(int(TIME_LIMIT * 2)),
+                   *map(str, notebooks)]
+        print(" ".join(command), file=sys.stderr)
+        status |= subprocess.run(command).returncode
+    return status
+
+
+# ======================================================================================
+# Command line
+# ======================================================================================
+
+
+def _detach_main_module() -> None:
+    """Keep child processes from re-running ``python -m course.grade`` as their main module.
+
+    multiprocessing's forkserver and spawn start every child by importing the parent's
+    ``__main__`` again (here this module, nbformat and all); the children need only what
+    the server preloaded, so the main module is made anonymous for them.
+    """
+    main_module = sys.modules.get("__main__")
+    if main_module is not None and getattr(main_module, "__spec__", None) is not None:
+        if getattr(main_module.__spec__, "name", "") == __spec__.name:
+            main_module.__spec__ = None
+            if hasattr(main_module, "__file__"):
+                del main_module.__file__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m course.grade", description=__doc__.splitlines()[0])
+    parser.add_argument("submissions", type=Path, help="folder of <student>/<NN_topic>.ipynb")
+    parser.add_argument("--out", type=Path, required=True, help="folder for grades.csv, feedback/, summary.md")
+    parser.add_argument("--autograder", type=Path, default=None,
+                        help="folder written by `python -m course.exercises autograder` "
+                             "(default: build one into OUT/autograder with a fresh seed)")
+    parser.add_argument("--jobs", type=int, default=None, help="submissions graded at a time (default: cores)")
+    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT,
+                        help=f"seconds a notebook's cells may run (default {TIME_LIMIT:g})")
+    parser.add_argument("--function-time-limit", type=float, default=FUNCTION_TIME_LIMIT,
+                        help=f"seconds per call of a student's function (default {FUNCTION_TIME_LIMIT:g})")
+    parser.add_argument("--docker", action="store_true",
+                        help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    args = parser.parse_args(argv)
+    autograder_dir = args.autograder
+    if autograder_dir is None:
+        from course import autograder as builder
+        autograder_dir = args.out / "autograder"
+        if not (autograder_dir.is_dir() and any(autograder_dir.glob("*/grading.json"))):
+            builder.build_autograders(autograder_dir, otter_zip=args.docker)
+    if args.docker:
+        if _docker_available() is not None:
+            return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or 1)
+        return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or os.cpu_count() or 1)
+    try:
+        book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=args.jobs,
+                     time_limit=args.time_limit, function_time_limit=args.function_time_limit,
+                     quiet=args.quiet)
+    except ValueError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    if not args.quiet:
+        print(summary(book))
+        print(f"wrote {args.out / 'grades.csv'}, {args.out / 'feedback'}/, {args.out / 'summary.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    # Run the importable copy of this module: child processes find its functions by
+    # name (course.grade._submission_main) and need not re-run this script.
+    _detach_main_module()
+    from course.grade import main as _main
+    sys.exit(_main())
