@@ -25,18 +25,19 @@ metadata ``course.solutions_release`` date (``"2027-01-15"``) is on or before to
 
 from __future__ import annotations
 
+import ast
 import datetime as _datetime
 import importlib.util
 import json
+import os
 import secrets
 import shutil
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
 
 import nbformat
 
@@ -55,7 +56,6 @@ RELEASE_EXCLUDED = ("autograder.py", "grade.py")
 
 def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int]) -> set[str]:
     """The names a section's solution markers assign (``a = 3  ### SOLUTION``, a function body)."""
-    import ast
     names: set[str] = set()
     for index in section_cells:
         cell = notebook.cells[index]
@@ -72,11 +72,6 @@ def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int])
                     if stripped.startswith("def "):
                         names.add(stripped[4:].split("(", 1)[0].strip())
                         break
-        try:
-            tree = ast.parse(cell.source)
-        except SyntaxError:
-            continue
-        del tree
     return names
 
 
@@ -97,7 +92,6 @@ def _sections(notebook: nbformat.NotebookNode) -> dict[str, list[int]]:
 def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) -> dict[str, list]:
     """Run a (solution) notebook in a fresh process; the values of ``expressions`` at each check cell."""
     from course import grade
-    specification = {"exercises": []}
     items = graded_items(notebook)
     cells = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
     code_index = {}
@@ -105,7 +99,6 @@ def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) 
         if cell.cell_type == "code":
             code_index[index] = len(code_index)
     captures = {code_index[item.cell]: [(item.id, expressions[item.id])] for item in items}
-    del specification
     context = grade._context()
     student_end, grader_end = context.Pipe(duplex=True)
     with tempfile.TemporaryDirectory(prefix="course-record-") as workdir:
@@ -154,7 +147,6 @@ def grading_specification(source_path: Path, seed: int) -> dict:
     for item in items:
         call = check_call(solution.cells[item.cell].source)
         calls[item.id] = call
-        import ast
         expressions[item.id] = ([ast.unparse(argument) for argument in call.args]
                                 + [ast.unparse(keyword.value) for keyword in call.keywords])
     recorded = _record(solution, expressions)
@@ -167,7 +159,6 @@ def grading_specification(source_path: Path, seed: int) -> dict:
         values = recorded[item.id]
         arguments, keywords = [], {}
         for position, argument in enumerate(call.args):
-            import ast
             if isinstance(argument, ast.Name) and argument.id in answers:
                 arguments.append({"answer": argument.id})
             else:
@@ -279,7 +270,7 @@ def _otter_zip(specification: dict, target: Path) -> Path:
                 points=exercise["points"], exercise=repr(json.loads(json.dumps(exercise)))), encoding="utf-8")
         (scratch / "requirements.txt").write_text(_requirements(), encoding="utf-8")
         (scratch / "otter_config.json").write_text(json.dumps({
-            "assignment_name": specification["set"], "lang": "python", "show_stdout": False,
+            "lang": "python", "show_stdout": False,
             "show_hidden": True, "print_summary": True}, indent=1), encoding="utf-8")
         package = scratch / "course"
         shutil.copytree(ROOT / "course", package, ignore=shutil.ignore_patterns("__pycache__", "vendor"))
@@ -299,8 +290,11 @@ def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = N
     out = Path(out)
     seed = secrets.randbits(48) if seed is None else int(seed)
     written = []
-    for path in _sources(names):
-        specification = grading_specification(path, seed)
+    paths = _sources(names)
+    # Each set's given data is recorded in a process of its own: run them side by side.
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        specifications = list(pool.map(lambda path: grading_specification(path, seed), paths))
+    for path, specification in zip(paths, specifications):
         folder = out / path.stem
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "grading.json").write_text(json.dumps(specification, ensure_ascii=False, indent=1),
@@ -354,16 +348,9 @@ def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(SOLUTIONS_DIR / path.name, target)
             written.append(target)
-    for name in ("README.md", "LICENSE", "pyproject.toml", "environment.yml"):
+    for name in ("README.md", "LICENSE", "pyproject.toml", "environment.yml", "Makefile", "scripts/setup.sh"):
         if (ROOT / name).exists():
+            (out / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(ROOT / name, out / name)
             written.append(out / name)
     return written
-
-
-def _timestamp() -> str:
-    return time.strftime("%Y-%m-%d %H:%M:%S")
-
-
-def _is_today(value: Any) -> bool:
-    return value == _datetime.date.today()

@@ -258,6 +258,44 @@ def stale_notebooks() -> list[str]:
     return problems
 
 
+_LECTURER_COMMANDS = ("autograder", "release")
+
+
+def _add_lecturer_commands(commands: argparse._SubParsersAction) -> None:
+    """``autograder OUT/`` and ``release OUT/`` (see :mod:`course.autograder`)."""
+    autograder = commands.add_parser("autograder", help="write an otter-grader autograder and the "
+                                     "student notebook of every set (for course.grade and Gradescope)")
+    autograder.add_argument("out", type=Path, help="folder to write, e.g. autograder/")
+    autograder.add_argument("names", nargs="*", help="sets to build, e.g. 01_point_onto_plane")
+    autograder.add_argument("--seed", type=int, default=None,
+                            help="seed of the graded random cases (default: a fresh secret one)")
+    autograder.add_argument("--no-zip", action="store_true", help="skip the otter-grader zip files")
+    release = commands.add_parser("release", help="write the student release: no solutions, "
+                                  "no hidden tests, no autograder")
+    release.add_argument("out", type=Path, help="an empty or new folder, e.g. release/")
+    release.add_argument("--today", default=None,
+                         help="the date that decides which solutions are released (YYYY-MM-DD)")
+
+
+def _run_lecturer_command(args: argparse.Namespace) -> int:
+    import datetime
+
+    from course import autograder
+    try:
+        if args.command == "autograder":
+            written = autograder.build_autograders(args.out, args.names, seed=args.seed,
+                                                   otter_zip=not args.no_zip)
+        else:
+            today = datetime.date.fromisoformat(args.today) if args.today else None
+            written = autograder.release(args.out, today=today)
+    except (MarkerError, ValueError, RuntimeError) as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.exercises",
                                      description=__doc__.splitlines()[0])
@@ -267,7 +305,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     build_command.add_argument("--no-execute", action="store_true",
                                help="write the notebooks without running them (no outputs)")
     commands.add_parser("check", help="exit 1 when a generated notebook is stale")
+    _add_lecturer_commands(commands)
     args = parser.parse_args(argv)
+    if args.command in _LECTURER_COMMANDS:
+        return _run_lecturer_command(args)
     try:
         if args.command == "build":
             for path in build(args.names, execute=not args.no_execute):
