@@ -654,8 +654,25 @@ class _Progress:
 
 def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
           time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
-          quiet: bool = False) -> Gradebook:
-    """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring)."""
+          quiet: bool = False, workroot: Path | None = None) -> Gradebook:
+    """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring).
+
+    Parameters
+    ----------
+    submissions, out : folders
+        ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` in; grades.csv, failures.csv,
+        feedback/ and summary.md out.
+    autograders : dict
+        :func:`load_autograders` of a folder written by ``course.exercises autograder``.
+    jobs : int, optional
+        Submissions graded at a time; default the number of cores.
+    time_limit, function_time_limit : float
+        Seconds for a notebook's cells, and for one call of a student's function.
+    quiet : bool
+        No progress bar.
+    workroot : folder, optional
+        Where the temporary folders of the submissions are made (default: the system's).
+    """
     if time_limit <= 0 or function_time_limit <= 0:
         raise ValueError("the time limits must be positive numbers of seconds")
     submissions, out = Path(submissions), Path(out)
@@ -669,7 +686,9 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
     started = time.monotonic()
-    with tempfile.TemporaryDirectory(prefix="course-grade-") as workroot:
+    if workroot is not None:
+        Path(workroot).mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="course-grade-", dir=workroot) as workroot:
         def one(item: tuple[str, Path]) -> tuple[list[Row], list[Failure], str, str, str]:
             student, path = item
             try:
