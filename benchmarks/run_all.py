@@ -12,9 +12,9 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-# In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer.
-SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace"]
-QUICK = {"ray_sphere", "raytrace"}
+# In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer, grading.
+SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "grading"]
+QUICK = {"ray_sphere", "raytrace", "grading"}
 
 
 def _load(name: str):

@@ -142,6 +142,10 @@ class Failure:
     problem: str
 
 
+#: (process start, total) seconds of each submission graded in this process, for the benchmark.
+_TIMINGS: list[tuple[float, float]] = []
+
+
 @dataclass
 class Gradebook:
     """Everything a batch produced, as written to OUT."""
@@ -221,6 +225,7 @@ def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list
     shell = InteractiveShell.instance(colors="nocolor")
     namespace = shell.user_ns
     functions: list = []
+    started_at = time.time()  # the process and its shell are ready: the rest is the notebook's work
 
     interrupted = threading.Event()
 
@@ -255,7 +260,7 @@ def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list
     watchdog.cancel()
     for key, expressions in at_end:
         send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
-    send(wire.dumps({"done": {"stopped_at": stopped_at, "output_size": output.size}}))
+    send(wire.dumps({"done": {"stopped_at": stopped_at, "output_size": output.size, "started_at": started_at}}))
     _serve_calls(channel, functions)
 
 
@@ -430,7 +435,7 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
                    time_limit: float, function_time_limit: float) -> None:
     submission = _Submission(channel, process_id, function_time_limit)
     captured: dict[str, list] = {}
-    last_cell, errors, ended, stopped = None, [], None, None
+    last_cell, errors, ended, stopped, started_at = None, [], None, None, None
     deadline = time.monotonic() + time_limit + KILL_GRACE
     while True:
         try:
@@ -454,11 +459,12 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
         elif "capture" in message and isinstance(message.get("values"), list):
             captured.setdefault(str(message["capture"]), message["values"])
         elif "done" in message:
-            stopped = (message["done"] or {}).get("stopped_at")
+            done = message["done"] if isinstance(message["done"], dict) else {}
+            stopped, started_at = done.get("stopped_at"), done.get("started_at")
             break
     if stopped is not None:
         ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}; the cell was interrupted"
-    results.send_bytes(wire.dumps({"log": {"errors": errors[:20], "ended": ended}}))
+    results.send_bytes(wire.dumps({"log": {"errors": errors[:20], "ended": ended, "started_at": started_at}}))
     for exercise in autograder["exercises"]:
         key = exercise["id"]
         if key not in captured:
@@ -559,6 +565,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     process = context.Process(target=_submission_main, daemon=True,
                               args=(student_end, cells, captures, at_end, workdir, limits["time"]))
     grader = None
+    launched = time.time()
     verdicts: dict[str, tuple[str, str]] = {}
     log: dict = {}
     try:
@@ -570,11 +577,11 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         grader.start()
         grader_end.close()
         results_send.close()
-        functions = sum(1 for exercise in autograder["exercises"] if exercise["check"] in _PRACTICE_CASES)
+        # the grader's own limit: the cells' time, then every function call at its limit
         cases = sum(len(exercise.get("graded_cases") or []) + 12 for exercise in autograder["exercises"]
                     if exercise["check"] in _PRACTICE_CASES)
         deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60
-                    + functions * 0 + cases * limits["function"])
+                    + cases * limits["function"])
         grader_problem = None
         while True:
             remaining = deadline - time.monotonic()
@@ -614,6 +621,9 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     if grader_problem:
         failures.append(Failure(student, name, grader_problem))
     notes = "\n".join(f"- {error}" for error in log.get("errors", []))
+    started_at = log.get("started_at")
+    if isinstance(started_at, (int, float)):
+        _TIMINGS.append((max(started_at - launched, 0.0), time.time() - launched))
     return rows, failures, notes
 
 

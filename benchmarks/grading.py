@@ -1,0 +1,91 @@
+"""Graded notebooks per minute with `python -m course.grade`, against a Jupyter kernel per notebook.
+
+    .venv/bin/python benchmarks/grading.py            # 5 sets × 8 students = 40 notebooks
+    .venv/bin/python benchmarks/grading.py --quick    # 5 sets × 2 students
+
+The class is half solution notebooks, half blank student notebooks, graded on
+``--jobs`` processes (default: the cores). Reported: notebooks per minute, and the
+time per notebook split into process start (fork from the preloaded server, a
+fresh IPython shell) and work (running the cells, judging the answers). The
+reference, measured in the same run, is what nbval or ``otter run`` pay per
+notebook: a fresh Jupyter kernel started with nbclient that executes the same
+solution notebook. Goal: at least 60 notebooks per minute on 2 cores (300
+students × 5 sets in under half an hour).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+GOAL_PER_MINUTE = 60.0
+
+
+def _kernel_seconds(notebook_path: Path) -> tuple[float, float]:
+    """(kernel start, execution) seconds of one notebook in a fresh Jupyter kernel."""
+    import nbformat
+    from nbclient import NotebookClient
+    notebook = nbformat.read(notebook_path, as_version=4)
+    client = NotebookClient(notebook, timeout=600, kernel_name="python3",
+                            resources={"metadata": {"path": str(notebook_path.parent)}})
+    start = time.perf_counter()
+    with client.setup_kernel():
+        started = time.perf_counter()
+        for index, cell in enumerate(notebook.cells):
+            client.execute_cell(cell, index)
+    end = time.perf_counter()
+    return started - start, end - started
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--students", type=int, default=None)
+    parser.add_argument("--jobs", type=int, default=None)
+    args = parser.parse_args(argv)
+    students = args.students or (2 if args.quick else 8)
+    jobs = args.jobs or os.cpu_count() or 1
+
+    from course import autograder, grade
+    from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
+
+    with tempfile.TemporaryDirectory(prefix="grading-benchmark-") as scratch:
+        scratch = Path(scratch)
+        autograder.build_autograders(scratch / "autograder", seed=1, otter_zip=False)
+        for number in range(students):
+            folder = scratch / "submissions" / f"student{number:03d}"
+            folder.mkdir(parents=True)
+            source = SOLUTIONS_DIR if number % 2 == 0 else STUDENT_DIR
+            for notebook in sorted(source.glob("*.ipynb")):
+                shutil.copy(notebook, folder / notebook.name)
+        autograders = grade.load_autograders(scratch / "autograder")
+        # the server process starts (and imports NumPy, SymPy, the course) once per batch
+        grade._TIMINGS.clear()
+        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True)
+        timings = list(grade._TIMINGS)
+        per_minute = book.submissions / book.seconds * 60
+        kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
+
+    starts = [start for start, _ in timings]
+    works = [total - start for start, total in timings]
+    print(f"graded {book.submissions} notebooks on {jobs} processes in {book.seconds:.1f} s: "
+          f"{per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
+    print(f"per notebook (median of {len(timings)}): process start {statistics.median(starts) * 1000:.0f} ms, "
+          f"work {statistics.median(works):.2f} s (cells run and answers judged)")
+    print(f"reference, a fresh Jupyter kernel per notebook (nbclient, 05_ray_sphere solutions): "
+          f"kernel start {kernel_start:.2f} s, cells {kernel_work:.2f} s; "
+          f"kernel start / process start = {kernel_start / max(statistics.median(starts), 1e-6):.0f}×")
+    print(f"300 students × 5 sets at this rate: {1500 / per_minute:.1f} min")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
