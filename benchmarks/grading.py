@@ -3,7 +3,8 @@
     .venv/bin/python benchmarks/grading.py            # 5 sets × 8 students = 40 notebooks
     .venv/bin/python benchmarks/grading.py --quick    # 5 sets × 2 students
 
-The class is half solution notebooks, half blank student notebooks, graded on
+The class is half answered notebooks (the solutions without their hidden-tests
+cell), half blank student notebooks, graded on
 ``--jobs`` processes (default: the cores). Reported: notebooks per minute, and the
 time per notebook split into process start (fork from the preloaded server, a
 fresh IPython shell) and work (running the cells, judging the answers). The
@@ -17,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import shutil
 import statistics
 import sys
 import tempfile
@@ -54,6 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     students = args.students or (2 if args.quick else 8)
     jobs = args.jobs or os.cpu_count() or 1
 
+    import nbformat
+
     from course import autograder, grade
     from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
 
@@ -64,8 +66,12 @@ def main(argv: list[str] | None = None) -> int:
             folder = scratch / "submissions" / f"student{number:03d}"
             folder.mkdir(parents=True)
             source = SOLUTIONS_DIR if number % 2 == 0 else STUDENT_DIR
-            for notebook in sorted(source.glob("*.ipynb")):
-                shutil.copy(notebook, folder / notebook.name)
+            for path in sorted(source.glob("*.ipynb")):
+                # an answered notebook as students hand it in: no hidden-tests cell
+                notebook = nbformat.read(path, as_version=4)
+                notebook.cells = [cell for cell in notebook.cells
+                                  if "hidden-tests" not in cell.get("metadata", {}).get("tags", [])]
+                nbformat.write(notebook, folder / path.name)
         autograders = grade.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
         grade._TIMINGS.clear()
@@ -73,6 +79,11 @@ def main(argv: list[str] | None = None) -> int:
         timings = list(grade._TIMINGS)
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
+
+    import subprocess
+    server = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import course._grading_server"], check=True, cwd=ROOT)
+    server = time.perf_counter() - server
 
     starts = [start for start, _ in timings]
     works = [total - start for start, total in timings]
@@ -83,6 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"reference, a fresh Jupyter kernel per notebook (nbclient, 05_ray_sphere solutions): "
           f"kernel start {kernel_start:.2f} s, cells {kernel_work:.2f} s; "
           f"kernel start / process start = {kernel_start / max(statistics.median(starts), 1e-6):.0f}×")
+    print(f"once per batch, not counted above: the grading server's start (imports, derivations) {server:.1f} s")
     print(f"300 students × 5 sets at this rate: {1500 / per_minute:.1f} min")
     return 0
 

@@ -100,9 +100,8 @@ KILL_GRACE = 5.0
 #: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
 OUTPUT_LIMIT = 10_000
 
-#: The modules the grading server imports once, before forking a process per submission.
-_PRELOAD = ["numpy", "sympy", "course.numeric", "course.symbolic", "course.checks",
-            "course.wire", "course.grade", "IPython.core.interactiveshell"]
+#: The module the grading server imports once, before forking a process per submission.
+_PRELOAD = ["course._grading_server"]
 
 # Exercises whose answer is a function: the module constant in course.checks holding
 # the practice cases, replaced by the graded cases in the grader's own process.
