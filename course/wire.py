@@ -113,7 +113,8 @@ def _sympy_if_loaded():
 
 def _encode_sympy(value: Any, sympy: Any, functions: list | None, depth: int, counter: list[int]) -> Any:
     if isinstance(value, sympy.Symbol):  # Dummy and Wild are Symbols too
-        assumptions = {key: bool(flag) for key, flag in value.assumptions0.items() if flag is not None}
+        given = getattr(value, "_assumptions_orig", None) or value.assumptions0  # as the student wrote them
+        assumptions = {key: bool(flag) for key, flag in given.items() if flag is not None}
         return {"symbol": str(value.name), "assumptions": assumptions}
     if isinstance(value, sympy.Integer):
         return {"sympy_integer": str(int(value))}
@@ -268,10 +269,13 @@ def _decode_sympy(data: dict, call: Any, depth: int, counter: list[int]) -> Any:
             return _stand_in(name)
         try:
             if cls in (sympy.Add, sympy.Mul, sympy.Pow):
-                return cls(*arguments, evaluate=False)
-            return cls(*arguments)
+                built = cls(*arguments, evaluate=False)
+            else:
+                built = cls(*arguments)
         except Exception:
             return _stand_in(name)
+        # Function("f") and the like make classes, not expressions: not an answer
+        return built if isinstance(built, sympy.Basic) else _stand_in(name)
     raise WireError("an item of an unknown kind")
 
 
