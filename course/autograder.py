@@ -93,7 +93,7 @@ def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) 
     """Run a (solution) notebook in a fresh process; the values of ``expressions`` at each check cell."""
     from course import grade
     items = graded_items(notebook)
-    cells = [cell.source for cell in notebook.cells if cell.cell_type == "code"]
+    cells = [grade.without_check(cell.source) for cell in notebook.cells if cell.cell_type == "code"]
     code_index = {}
     for index, cell in enumerate(notebook.cells):
         if cell.cell_type == "code":

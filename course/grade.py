@@ -103,14 +103,15 @@ OUTPUT_LIMIT = 10_000
 #: The module the grading server imports once, before forking a process per submission.
 _PRELOAD = ["course._grading_server"]
 
-# Exercises whose answer is a function: the module constant in course.checks holding
-# the practice cases, replaced by the graded cases in the grader's own process.
+# Exercises whose answer is a function: where course.checks keeps their practice cases
+# (a function that lists them, or a tuple), replaced by the graded cases in the grader's
+# own process while the check runs a second time.
 _PRACTICE_CASES = {
-    "project_point_function": "_PROJECT_POINT_CASES",
-    "image_length_function": "_IMAGE_LENGTH_CASES",
-    "perspective_point_function": "_PERSPECTIVE_CASES",
-    "sphere_point_function": "_SPHERE_CASES",
-    "visible_distance_function": "_VISIBLE_CASES",
+    "project_point_function": ("_project_point_cases", "_PROJECT_POINT_CASES"),
+    "image_length_function": ("_image_length_cases", "_IMAGE_LENGTH_CASES"),
+    "perspective_point_function": ("_perspective_cases", "_PERSPECTIVE_CASES"),
+    "sphere_point_function": ("_sphere_cases", "_SPHERE_CASES"),
+    "visible_distance_function": ("_visible_cases", "_VISIBLE_CASES"),
 }
 
 
@@ -223,6 +224,8 @@ def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list
     from IPython.core.interactiveshell import InteractiveShell
     shell = InteractiveShell.instance(colors="nocolor")
     namespace = shell.user_ns
+    # exit() and quit() raise SystemExit, as in plain Python (IPython's would only ask to stop)
+    namespace["exit"] = namespace["quit"] = sys.exit
     functions: list = []
     started_at = time.time()  # the process and its shell are ready: the rest is the notebook's work
 
@@ -242,18 +245,18 @@ def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list
             if interrupted.is_set():
                 stopped_at = index
                 break
-            if index in captures:
-                for key, expressions in captures[index]:
-                    send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
-                continue
             send(wire.dumps({"cell": index}))
-            result = shell.run_cell(source, store_history=False, silent=False)
-            error = result.error_in_exec or result.error_before_exec
-            if interrupted.is_set():
-                stopped_at = index
-                break
-            if error is not None:
-                send(wire.dumps({"error": index, "type": type(error).__name__, "message": str(error)[:300]}))
+            if source.strip():
+                result = shell.run_cell(source, store_history=False, silent=False)
+                error = result.error_in_exec or result.error_before_exec
+                if interrupted.is_set():
+                    stopped_at = index
+                    break
+                if error is not None:
+                    send(wire.dumps({"error": index, "type": type(error).__name__,
+                                     "message": str(error)[:300]}))
+            for key, expressions in captures.get(index, []):
+                send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
     except KeyboardInterrupt:
         stopped_at = -1 if stopped_at is None else stopped_at
     watchdog.cancel()
@@ -269,17 +272,18 @@ def _serve_calls(channel: Any, functions: list) -> None:
             request = wire.loads(channel.recv_bytes())
         except (EOFError, OSError):
             break
+        call_id = request.get("id") if isinstance(request, dict) else None
         try:
             function = functions[int(request["call"])]
             arguments = wire.decode(request["args"])
         except Exception as problem:  # noqa: BLE001 - a grader bug, reported back
-            channel.send_bytes(wire.dumps({"raised": ["GraderError", str(problem)]}))
+            channel.send_bytes(wire.dumps({"id": call_id, "raised": ["GraderError", str(problem)]}))
             continue
         try:
             returned = function(*arguments)
-            reply = {"returned": wire.encode(returned, [])}
+            reply = {"id": call_id, "returned": wire.encode(returned, [])}
         except BaseException as problem:  # noqa: BLE001 - SystemExit and KeyboardInterrupt too
-            reply = {"raised": [type(problem).__name__, str(problem)[:500]]}
+            reply = {"id": call_id, "raised": [type(problem).__name__, str(problem)[:500]]}
         channel.send_bytes(wire.dumps(reply))
     os._exit(0)
 
@@ -301,20 +305,28 @@ class _SubmissionGone(Exception):
     """The submission's process ended or was stopped; its functions cannot be called."""
 
 
-def _exception_named(name: Any) -> type[Exception]:
+def _exception_named(name: Any) -> type[BaseException]:
+    """The built-in exception of that name (SystemExit, ZeroDivisionError, …), else a stand-in."""
+    import builtins
     text = "".join(character for character in str(name) if character.isalnum() or character == "_")[:40]
+    built_in = getattr(builtins, text, None)
+    if (isinstance(built_in, type) and issubclass(built_in, BaseException)
+            and built_in not in (KeyboardInterrupt, GeneratorExit)):
+        return built_in
     return type(text or "Exception", (Exception,), {})
 
 
 class _Submission:
     """The grader's end of the connection to a submission's process."""
 
-    def __init__(self, channel: Any, process_id: int, function_time_limit: float) -> None:
+    def __init__(self, channel: Any, process_id: int, function_time_limit: float, backstop: float = 0.0) -> None:
         self.channel = channel
         self.process_id = process_id
         self.function_time_limit = function_time_limit
+        self.wait = function_time_limit + backstop
         self.gone: str | None = None
         self.lock = threading.Lock()
+        self.calls = 0
 
     def stop(self, reason: str) -> None:
         if self.gone is None:
@@ -340,9 +352,16 @@ class _Submission:
             with submission.lock:
                 if submission.gone is not None:
                     raise _SubmissionGone(submission.gone)
+                submission.calls += 1
+                call_id = submission.calls
                 try:
-                    submission.channel.send_bytes(wire.dumps({"call": index, "args": wire.encode(list(arguments))}))
-                    reply = submission.receive(submission.function_time_limit)
+                    submission.channel.send_bytes(wire.dumps(
+                        {"id": call_id, "call": index, "args": wire.encode(list(arguments))}))
+                    deadline = time.monotonic() + submission.wait
+                    reply = submission.receive(submission.wait)
+                    # a late reply to an earlier, abandoned call is skipped
+                    while isinstance(reply, dict) and reply.get("id") != call_id:
+                        reply = submission.receive(deadline - time.monotonic())
                 except TimeoutError:
                     limit = f"{submission.function_time_limit:g}"
                     submission.stop(f"your function took longer than {limit} s on an earlier case")
@@ -354,6 +373,8 @@ class _Submission:
                     submission.stop("the notebook's process ended while your function ran")
                     raise _SubmissionGone("the notebook's process ended while your function ran "
                                           "(os._exit or a crash)")
+            if not isinstance(reply, dict):
+                raise _SubmissionGone("the notebook's process sent something that is not an answer")
             if "raised" in reply:
                 name, message = reply["raised"]
                 raise _exception_named(name)(message)
@@ -379,19 +400,21 @@ def _judge_function(checks: Any, exercise: dict, function: Any) -> Any:
     """The practice cases first (the student's own hints), then the graded cases."""
     check = getattr(checks, exercise["check"])
     feedback = check(function)
-    constant = _PRACTICE_CASES.get(exercise["check"])
     graded = exercise.get("graded_cases")
-    if not getattr(feedback, "passed", False) or not graded or constant is None:
+    if not getattr(feedback, "passed", False) or not graded or exercise["check"] not in _PRACTICE_CASES:
         return feedback
-    practice = getattr(checks, constant)
-    case_type = type(practice[0])
+    case_type = checks._Case
     cases = tuple(case_type(tuple(wire.decode(case["arguments"])), case["description"],
-                            float(case.get("rtol", practice[0].rtol))) for case in graded)
-    setattr(checks, constant, cases)
+                            float(case.get("rtol", checks.RELATIVE))) for case in graded)
+    lister, constant = _PRACTICE_CASES[exercise["check"]]
+    name, replacement = ((lister, lambda: list(cases)) if callable(getattr(checks, lister, None))
+                         else (constant, cases))
+    practice = getattr(checks, name)
+    setattr(checks, name, replacement)
     try:
         return check(function)
     finally:
-        setattr(checks, constant, practice)
+        setattr(checks, name, practice)
 
 
 def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, str]:
@@ -432,7 +455,13 @@ def _grading_main(channel: Any, results: Any, autograder: dict, process_id: int,
 
 def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int,
                    time_limit: float, function_time_limit: float) -> None:
-    submission = _Submission(channel, process_id, function_time_limit)
+    from course import checks
+    backstop = 0.0
+    if hasattr(checks, "TIME_LIMIT"):
+        # the check times each call itself (and says so); the connection's wait is the backstop
+        checks.TIME_LIMIT = function_time_limit
+        backstop = 1.0
+    submission = _Submission(channel, process_id, function_time_limit, backstop)
     captured: dict[str, list] = {}
     last_cell, errors, ended, stopped, started_at = None, [], None, None, None
     deadline = time.monotonic() + time_limit + KILL_GRACE
@@ -511,8 +540,21 @@ def load_autograders(directory: Path) -> dict[str, dict]:
     return found
 
 
+def without_check(source: str) -> str:
+    """A check cell's code without its ``checks.<name>(…)`` call: the grader judges, not the cell."""
+    call = check_call(source)
+    if call is None:
+        return source
+    lines = source.split("\n")
+    return "\n".join(lines[: call.lineno - 1] + lines[call.end_lineno:])
+
+
 def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str], dict, list, bool]:
-    """The code cells to run, where to capture each exercise's answer, and whether any was found."""
+    """The code cells to run, where to capture each exercise's answer, and whether any was found.
+
+    An answer is captured right after its check cell has run (without its check call):
+    the values the check would have been given, whatever later cells do to the names.
+    """
     cells = [cell.source for cell in notebook.cells if cell.get("cell_type") == "code"
              and isinstance(cell.get("source"), str)]
     wanted = {(exercise["check"], exercise["occurrence"]): exercise for exercise in autograder["exercises"]}
@@ -530,6 +572,7 @@ def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str],
             expressions = [argument["answer"] for argument in exercise["arguments"] if "answer" in argument]
             captures.setdefault(index, []).append((exercise["id"], expressions))
             found.add(exercise["id"])
+            cells[index] = without_check(source)
     at_end = [(exercise["id"], [argument["answer"] for argument in exercise["arguments"] if "answer" in argument])
               for exercise in autograder["exercises"] if exercise["id"] not in found]
     return cells, captures, at_end, bool(found)
