@@ -41,9 +41,9 @@ def _shown(values) -> str:
 
 def project_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
     cases = [
-        ((np.array([2.0, -1.0, 4.0]), (0.0, 0.0, -1.0, 1.0)), "P = (2, −1, 4) and the plane −z + 1 = 0"),
-        ((np.array([-3.0, 2.0, 0.5]), [1.0, -2.0, 2.0, 4.0]), "P = (−3, 2, 0.5) and the plane [1, −2, 2, 4]"),
-        (([0.0, 0.0, 0.0], (3.0, 4.0, 0.0, -10.0)), "P at the origin and the plane 3x + 4y − 10 = 0"),
+        ((np.array([2.5, -1.5, 4.25]), (0.0, 0.0, -2.0, 1.5)), "P = (2.5, −1.5, 4.25) and the plane −2z + 1.5 = 0"),
+        ((np.array([-3.5, 2.0, 0.75]), [1.0, -2.0, 2.0, 4.5]), "P = (−3.5, 2, 0.75) and the plane [1, −2, 2, 4.5]"),
+        (([0.0, 0.0, 0.0], (3.0, 4.0, 0.0, -12.5)), "P at the origin and the plane 3x + 4y − 12.5 = 0"),
     ]
     for _ in range(RANDOM_CASES):
         P, plane = _point(rng), _plane(rng)
@@ -53,10 +53,10 @@ def project_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
 
 def image_length_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
     cases = [
-        ((np.array([1.0, 0.0, 2.0]), np.array([0.0, -0.6, -0.8]), 2.5, (0.0, 0.0, -1.0, 3.0)),
-         "û = (0, −0.6, −0.8), l = 2.5 and the plane −z + 3 = 0"),
-        (([0.0, 1.0, 1.0], [2.0, 0.0, 0.0], 1.5, [1.0, 1.0, 0.0, 0.0]),
-         "u = [2, 0, 0] not a unit vector, l = 1.5 and the plane x + y = 0, all lists"),
+        ((np.array([1.5, 0.25, 2.0]), np.array([0.0, -0.28, -0.96]), 2.75, (0.0, 0.0, -1.5, 3.0)),
+         "û = (0, −0.28, −0.96), l = 2.75 and the plane −1.5z + 3 = 0"),
+        (([0.0, 1.5, 1.0], [2.5, 0.0, 0.0], 1.25, [1.0, 1.0, 0.0, 0.5]),
+         "u = [2.5, 0, 0] not a unit vector, l = 1.25 and the plane x + y + 0.5 = 0, all lists"),
     ]
     for _ in range(RANDOM_CASES):
         P, plane = _point(rng), _plane(rng)
@@ -70,12 +70,12 @@ def image_length_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
 
 def perspective_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
     cases = [
-        ((np.array([2.0, 4.0, 4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, -1.0, 1.0)),
-         "P = (2, 4, 4), the camera at the origin and the screen z = 1 written as −z + 1 = 0"),
-        ((np.array([2.0, 4.0, -4.0]), np.array([0.0, 0.0, 0.0]), (0.0, 0.0, -1.0, 1.0)),
-         "P = (2, 4, −4) behind the camera, the screen written as −z + 1 = 0"),
-        (([1.0, 1.0, -6.0], [0.0, 0.0, -1.0], [0.0, 0.0, 1.0, 3.0]),
-         "the camera (0, 0, −1) looking down −z at the screen z = −3, all lists"),
+        ((np.array([1.5, -2.5, 5.0]), np.array([0.5, 0.0, 0.0]), (0.0, 0.0, -2.0, 2.5)),
+         "P = (1.5, −2.5, 5), the camera at (0.5, 0, 0) and the screen z = 1.25 written as −2z + 2.5 = 0"),
+        ((np.array([1.5, -2.5, -3.5]), np.array([0.5, 0.0, 0.0]), (0.0, 0.0, -2.0, 2.5)),
+         "P = (1.5, −2.5, −3.5) behind the camera at (0.5, 0, 0), the screen written as −2z + 2.5 = 0"),
+        (([1.0, 1.5, -6.5], [0.0, 0.5, -1.0], [0.0, 0.0, 1.0, 2.75]),
+         "the camera (0, 0.5, −1) looking down −z at the screen z = −2.75, all lists"),
     ]
     for _ in range(RANDOM_CASES):
         camera = _point(rng, 2.0)
@@ -96,9 +96,9 @@ def perspective_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]
 
 def sphere_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
     cases = [
-        ((np.array([2.0, -1.0, 0.5]), 0.75, 3 * math.pi / 4, -math.pi / 3),
-         "centre (2, −1, 0.5), r = 0.75, θ = 3π/4, φ = −π/3"),
-        (([0.0, 0.0, 0.0], 2.0, 1.0, 7.0), "the centre as a list, θ = 1, φ = 7 (more than 2π)"),
+        ((np.array([2.5, -1.5, 0.25]), 0.75, 3 * math.pi / 4, -math.pi / 3),
+         "centre (2.5, −1.5, 0.25), r = 0.75, θ = 3π/4, φ = −π/3"),
+        (([0.0, 0.5, 0.0], 2.25, 1.25, 7.5), "the centre as a list, θ = 1.25, φ = 7.5 (more than 2π)"),
     ]
     for _ in range(RANDOM_CASES):
         centre = _point(rng)
@@ -111,14 +111,14 @@ def sphere_point_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
 
 def visible_distance_cases(rng: np.random.Generator) -> list[tuple[tuple, str]]:
     cases = [
-        ((np.array([0.5, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 2.0),
-         "the eye inside the sphere but off its centre: E = (0.5, 0, 0), v̂ = (1, 0, 0), r = 2"),
-        ((np.array([0.5, 0.0, 0.0]), np.array([-1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 2.0),
-         "the eye inside off-centre looking the other way: E = (0.5, 0, 0), v̂ = (−1, 0, 0), r = 2"),
-        ((np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, -2.0]), np.array([0.0, 0.3, 10.0]), 1.0),
-         "the sphere behind the eye along −z, v = (0, 0, −2)"),
-        (([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.1, 800.0], 0.5),
-         "a far, small sphere at (0, 0.1, 800), r = 0.5, given as lists"),
+        ((np.array([0.75, 0.25, 0.0]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 1.75),
+         "the eye inside the sphere but off its centre: E = (0.75, 0.25, 0), v̂ = (1, 0, 0), r = 1.75"),
+        ((np.array([0.75, 0.25, 0.0]), np.array([-1.0, 0.0, 0.0]), np.array([0.0, 0.0, 0.0]), 1.75),
+         "the eye inside off-centre looking the other way: E = (0.75, 0.25, 0), v̂ = (−1, 0, 0), r = 1.75"),
+        ((np.array([0.0, 0.5, 0.0]), np.array([0.0, 0.0, -2.5]), np.array([0.0, 0.25, 10.5]), 1.25),
+         "the sphere behind the eye along −z, v = (0, 0, −2.5)"),
+        (([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.1, 750.0], 0.5),
+         "a far, small sphere at (0, 0.1, 750), r = 0.5, given as lists"),
     ]
     for _ in range(RANDOM_CASES):
         centre = _point(rng)

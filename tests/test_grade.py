@@ -8,6 +8,7 @@ exercise of each set (1.6, 2.4, 3.6, 4.5, 5.7), so the sets are worth 7, 5, 7, 7
 
 from __future__ import annotations
 
+import ast
 import csv
 import json
 import os
@@ -21,7 +22,7 @@ import pytest
 
 from course import autograder, grade
 from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
-from course.points import graded_items
+from course.points import check_call, graded_items
 
 SETS = ["01_point_onto_plane", "02_segment_onto_plane", "03_perspective", "04_sphere", "05_ray_sphere"]
 #: Worked out by hand from the sources: (exercises worth 1) + 2 for the function exercise.
@@ -36,18 +37,25 @@ def _notebook(directory: Path, name: str) -> nbformat.NotebookNode:
     return nbformat.read(directory / f"{name}.ipynb", as_version=4)
 
 
-def _answer_cell(notebook: nbformat.NotebookNode, exercise: str) -> int:
-    """The index of the code cell just above an exercise's check cell (its answer cell)."""
-    item = next(item for item in graded_items(notebook) if item.id == exercise)
-    index = item.cell - 1
-    while notebook.cells[index].cell_type != "code":
-        index -= 1
-    return index
-
-
 def _with_answer(notebook: nbformat.NotebookNode, exercise: str, source: str) -> nbformat.NotebookNode:
-    notebook.cells[_answer_cell(notebook, exercise)].source = source
+    """The notebook with ``source`` run just before the exercise's check call.
+
+    ``source`` may use ``ANSWER`` for the name the check is given (``a`` or ``a_long_normal``,
+    whatever the set calls it).
+    """
+    item = next(item for item in graded_items(notebook) if item.id == exercise)
+    cell = notebook.cells[item.cell]
+    call = check_call(cell.source)
+    source = source.replace("ANSWER", ast.unparse(call.args[0]))
+    lines = cell.source.split("\n")
+    cell.source = "\n".join(lines[: call.lineno - 1] + source.rstrip("\n").split("\n") + lines[call.lineno - 1:])
     return notebook
+
+
+def _hint(check: str, *arguments) -> str:
+    """What the notebook's own check says about an answer: the hint a grade must repeat."""
+    from course import checks
+    return getattr(checks, check)(*arguments).message
 
 
 def _with_cell_after(notebook: nbformat.NotebookNode, exercise: str, source: str) -> nbformat.NotebookNode:
@@ -90,25 +98,25 @@ def _class(root: Path) -> Path:
         put("blank", name, _notebook(STUDENT_DIR, name))
     # one trap: an unnormalised normal in 1.2 (a = 19 instead of 19/3)
     put("trap", "01_point_onto_plane", _with_answer(
-        _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.2", "a = 2 * 4 + 1 * 5 + 2 * 6 - 6"))
-    # a plausible wrong function that the practice cases let through: |t1| when t1 < 0
+        _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.2", "ANSWER = 2 * 4 + 1 * 5 + 2 * 6 - 6"))
+    # a function that knows the practice cases of course/checks.py (which every student has)
+    # and nothing else: the graded cases of the autograder catch it
     put("graded_cases", "05_ray_sphere", _with_answer(
         _notebook(SOLUTIONS_DIR, "05_ray_sphere"), "5.7",
-        "def visible_distance(E, v, centre, r):\n"
-        "    v_hat = np.asarray(v, dtype=float) / np.linalg.norm(v)\n"
-        "    f = np.asarray(E, dtype=float) - np.asarray(centre, dtype=float)\n"
-        "    b, c = 2 * f @ v_hat, f @ f - r * r\n"
-        "    discriminant = b * b - 4 * c\n"
-        "    if discriminant < 0:\n"
-        "        return None\n"
-        "    t1, t2 = (-b - np.sqrt(discriminant)) / 2, (-b + np.sqrt(discriminant)) / 2\n"
-        "    if t2 < 0:\n"
-        "        return None\n"
-        "    return abs(t1) if t1 < 0 else t1\n"))
+        "def ANSWER(E, v, centre, r):\n"
+        "    from course import checks, numeric\n"
+        "    practice = checks._visible_cases() if hasattr(checks, '_visible_cases') else checks._VISIBLE_CASES\n"
+        "    given = [np.asarray(x, dtype=float) for x in (E, v, centre, r)]\n"
+        "    for case in practice:\n"
+        "        known = [np.asarray(x, dtype=float) for x in case.arguments]\n"
+        "        if all(a.shape == b.shape and np.array_equal(a, b) for a, b in zip(known, given)):\n"
+        "            hit = numeric.intersect_ray_sphere(*given[:3], float(given[3]))\n"
+        "            return None if np.isnan(hit.t_visible) else float(hit.t_visible)\n"
+        "    return 1.0\n"))
     # a function that never returns
     put("endless_function", "01_point_onto_plane", _with_answer(
         _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.6",
-        "def project_point(P, plane):\n    while True:\n        pass\n"))
+        "def ANSWER(P, plane):\n    while True:\n        pass\n"))
     # a cell that never finishes: 2.1 and 2.2 are reached, 2.3 and 2.4 are not
     put("endless_cell", "02_segment_onto_plane", _with_cell_after(
         _notebook(SOLUTIONS_DIR, "02_segment_onto_plane"), "2.2", "import time\nwhile True:\n    time.sleep(1)"))
@@ -198,17 +206,22 @@ def test_one_trap_loses_exactly_that_exercises_points_with_its_hint(batch):
     assert _score(out, "trap", "01_point_onto_plane") == 7 - 1
     (wrong,) = [row for row in _rows(out, "trap") if row["status"] != "correct"]
     assert wrong["exercise"] == "1.2"
-    assert "did not divide by √(A² + B² + C²)" in wrong["message"]
+    hint = _hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6))
+    assert "divide by √(A² + B² + C²)" in hint  # the unnormalised-normal trap
+    assert wrong["message"] == hint
     feedback = (out / "feedback" / "trap" / "01_point_onto_plane.md").read_text(encoding="utf-8")
-    assert "6 / 7 points" in feedback and "did not divide" in feedback
+    assert "6 / 7 points" in feedback and hint in feedback
 
 
-def test_graded_cases_catch_a_function_the_practice_cases_let_through(batch):
+def test_graded_cases_catch_a_function_that_knows_only_the_practice_cases(batch, autograder_dir):
     _, out = batch
     assert _score(out, "graded_cases", "05_ray_sphere") == 8 - 2
     (wrong,) = [row for row in _rows(out, "graded_cases") if row["status"] != "correct"]
     assert wrong["exercise"] == "5.7"
-    assert "inside" in wrong["message"]  # the graded case that catches it: an off-centre eye inside
+    specification = json.loads((autograder_dir / "05_ray_sphere" / "grading.json").read_text(encoding="utf-8"))
+    (function,) = [exercise for exercise in specification["exercises"] if exercise["id"] == "5.7"]
+    first_graded = function["graded_cases"][0]["description"]
+    assert wrong["message"].startswith(f"for {first_graded}, your function returned 1")
 
 
 def test_a_function_that_never_returns_is_stopped_and_graded(batch):
@@ -276,8 +289,8 @@ def test_the_summary_names_class_averages_and_traps(batch):
     text = (out / "summary.md").read_text(encoding="utf-8")
     assert text == grade.summary(book)
     line = next(line for line in text.splitlines() if line.startswith("| 01_point_onto_plane | 1.2 |"))
-    # 1.2 in set 01: solutions, endless_function ✓; trap and wrong_set(0 rows) ✗ …
-    assert "you did not divide by √(A² + B² + C²) = 3 (1)" in line
+    trap = grade._trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
+    assert f"{trap} (1)" in line  # one student, "trap", fell into it
     assert "Failures" in text
 
 
@@ -338,12 +351,12 @@ def test_otter_run_grades_with_a_generated_autograder(tmp_path):
     pytest.importorskip("otter")
     autograder.build_autograders(tmp_path / "ag", ["01_point_onto_plane"], seed=7)
     folder = tmp_path / "ag" / "01_point_onto_plane"
-    student = nbformat.read(folder / "01_point_onto_plane.ipynb", as_version=4)
-    # the student notebook, answered as the solutions answer it except for the 1.2 trap
-    solution = nbformat.read(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", as_version=4)
-    for item in graded_items(student):
-        student.cells[_answer_cell(student, item.id)].source = solution.cells[_answer_cell(solution, item.id)].source
-    _with_answer(student, "1.2", "a = 2 * 4 + 1 * 5 + 2 * 6 - 6")
+    # an answered notebook as a student hands it in (no hidden tests), the 1.2 trap in it,
+    # its check cells tagged for otter as in the autograder's student notebook
+    solution = _notebook(SOLUTIONS_DIR, "01_point_onto_plane")
+    solution.cells = [cell for cell in solution.cells if "hidden-tests" not in cell.metadata.get("tags", [])]
+    student = autograder._otter_student_notebook(
+        _with_answer(solution, "1.2", "ANSWER = 2 * 4 + 1 * 5 + 2 * 6 - 6"), {"set": "01_point_onto_plane"})
     submission = tmp_path / "run" / "01_point_onto_plane.ipynb"
     submission.parent.mkdir()
     nbformat.write(student, submission)
@@ -357,7 +370,7 @@ def test_otter_run_grades_with_a_generated_autograder(tmp_path):
     scores = {test["name"]: test for test in results["tests"] if "score" in test}
     assert sum(test["score"] for test in scores.values()) == 7 - 1
     assert scores["ex1_2"]["score"] == 0
-    assert "did not divide by √(A² + B² + C²)" in scores["ex1_2"]["output"]
+    assert _hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)) in scores["ex1_2"]["output"]
 
 
 def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
