@@ -74,9 +74,8 @@ def main(argv: list[str] | None = None) -> int:
                 nbformat.write(notebook, folder / path.name)
         autograders = grade.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
-        grade._TIMINGS.clear()
         book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True)
-        timings = list(grade._TIMINGS)
+        timings = book.timings
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
 

@@ -38,13 +38,15 @@ import tempfile
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import nbformat
 
 from course import wire
 from course.points import check_call, graded_items
 
-__all__ = ["build_autograders", "grading_specification", "release", "otter_test", "RELEASE_EXCLUDED"]
+__all__ = ["build_autograders", "grading_specification", "release", "judge", "otter_test",
+           "otter_student_notebook", "load_graded_cases", "RELEASE_EXCLUDED"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE_DIR = ROOT / "exercises" / "source"
@@ -89,20 +91,32 @@ def _sections(notebook: nbformat.NotebookNode) -> dict[str, list[int]]:
     return sections
 
 
+def _source_paths(names: Sequence[str] = ()) -> list[Path]:
+    from course import exercises
+    paths = sorted(Path(exercises.SOURCE_DIR).glob("*.ipynb"))
+    if names:
+        wanted = {Path(name).stem for name in names}
+        unknown = wanted - {path.stem for path in paths}
+        if unknown:
+            raise ValueError(f"no exercise source named {', '.join(sorted(unknown))} in exercises/source/")
+        paths = [path for path in paths if path.stem in wanted]
+    return paths
+
+
 def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) -> dict[str, list]:
     """Run a (solution) notebook in a fresh process; the values of ``expressions`` at each check cell."""
-    from course import grade
+    from course import submission
     items = graded_items(notebook)
-    cells = [grade.without_check(cell.source) for cell in notebook.cells if cell.cell_type == "code"]
+    cells = [submission.without_check(cell.source) for cell in notebook.cells if cell.cell_type == "code"]
     code_index = {}
     for index, cell in enumerate(notebook.cells):
         if cell.cell_type == "code":
             code_index[index] = len(code_index)
     captures = {code_index[item.cell]: [(item.id, expressions[item.id])] for item in items}
-    context = grade._context()
+    context = submission.process_context()
     student_end, grader_end = context.Pipe(duplex=True)
     with tempfile.TemporaryDirectory(prefix="course-record-") as workdir:
-        process = context.Process(target=grade._submission_main, daemon=True,
+        process = context.Process(target=submission.submission_main, daemon=True,
                                   args=(student_end, cells, captures, [], workdir, 600.0))
         process.start()
         student_end.close()
@@ -128,7 +142,8 @@ def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) 
     return recorded
 
 
-def _load_graded_cases():
+def load_graded_cases():
+    """The module ``exercises/graded_cases.py`` of the lecturer's checkout."""
     specification = importlib.util.spec_from_file_location("graded_cases", GRADED_CASES)
     module = importlib.util.module_from_spec(specification)
     specification.loader.exec_module(module)
@@ -150,7 +165,7 @@ def grading_specification(source_path: Path, seed: int) -> dict:
         expressions[item.id] = ([ast.unparse(argument) for argument in call.args]
                                 + [ast.unparse(keyword.value) for keyword in call.keywords])
     recorded = _record(solution, expressions)
-    cases_module = _load_graded_cases()
+    cases_module = load_graded_cases()
     exercises = []
     for item in items:
         call = calls[item.id]
@@ -212,14 +227,41 @@ def test_{name}(env):
 '''
 
 
+def _verdict(feedback: Any) -> tuple[str, str]:
+    status = getattr(feedback, "status", None)
+    message = getattr(feedback, "message", None)
+    if status not in {"correct", "wrong", "unanswered"} or not isinstance(message, str):
+        return "wrong", f"the check gave no verdict: {feedback!r}"[:300]
+    return status, message
+
+
+def judge(exercise: dict, arguments: Sequence[Any], keywords: dict[str, Any]) -> tuple[str, str]:
+    """(status, message) of one exercise: its check of :mod:`course.checks` on the answers.
+
+    ``exercise`` is one entry of ``grading.json``; ``arguments`` are the check's arguments
+    (the student's answers and the autograder's given data, in the check cell's order).
+    A function exercise is judged on the practice cases first (the hint the student saw
+    while working), then, if it passed them, on the autograder's graded cases.
+    """
+    from course import checks
+    check = getattr(checks, exercise["check"])
+    feedback = check(*arguments, **keywords)
+    graded = exercise.get("graded_cases")
+    if (exercise["check"] in checks.FUNCTION_CHECKS and graded and getattr(feedback, "passed", False)
+            and len(arguments) == 1 and not keywords):
+        cases = [checks.Case(tuple(wire.decode(case["arguments"])), case["description"],
+                             float(case.get("rtol", checks.RELATIVE))) for case in graded]
+        with checks.cases_replaced(exercise["check"], cases):
+            feedback = check(*arguments)
+    return _verdict(feedback)
+
+
 def otter_test(env: dict, exercise: dict) -> None:
     """An otter test: judge one exercise with the answers in ``env``; AssertionError(hint) if wrong.
 
     The given data and graded cases come from ``exercise`` (the autograder), never from
     the notebook; the check is the same one the notebook's check cell calls.
     """
-    from course import checks
-    from course.grade import _PRACTICE_CASES, _feedback_row, _judge_function
     arguments, keywords = [], {}
     for argument in exercise["arguments"]:
         if "answer" in argument:
@@ -230,16 +272,12 @@ def otter_test(env: dict, exercise: dict) -> None:
             arguments.append(wire.decode(argument["given"]))
     for key, argument in exercise.get("keywords", {}).items():
         keywords[key] = wire.decode(argument["given"])
-    if exercise["check"] in _PRACTICE_CASES and len(arguments) == 1 and not keywords:
-        feedback = _judge_function(checks, exercise, arguments[0])
-    else:
-        feedback = getattr(checks, exercise["check"])(*arguments, **keywords)
-    status, message = _feedback_row(feedback)
+    status, message = judge(exercise, arguments, keywords)
     if status != "correct":
         raise AssertionError(("✗ " if status == "wrong" else "… ") + message)
 
 
-def _otter_student_notebook(student: nbformat.NotebookNode, specification: dict) -> nbformat.NotebookNode:
+def otter_student_notebook(student: nbformat.NotebookNode, specification: dict) -> nbformat.NotebookNode:
     """The student notebook with each check cell tagged to run its otter test right after it."""
     import copy
     notebook = copy.deepcopy(student)
@@ -286,11 +324,11 @@ def _otter_zip(specification: dict, target: Path) -> Path:
 def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = None,
                       otter_zip: bool = True) -> list[Path]:
     """Write ``OUT/<set>/grading.json``, ``autograder.zip`` and the student notebook for every set."""
-    from course.exercises import _sources, student_version
+    from course.exercises import student_version
     out = Path(out)
     seed = secrets.randbits(48) if seed is None else int(seed)
     written = []
-    paths = _sources(names)
+    paths = _source_paths(names)
     # Each set's given data is recorded in a process of its own: run them side by side.
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         specifications = list(pool.map(lambda path: grading_specification(path, seed), paths))
@@ -300,7 +338,7 @@ def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = N
         (folder / "grading.json").write_text(json.dumps(specification, ensure_ascii=False, indent=1),
                                              encoding="utf-8")
         student = student_version(nbformat.read(path, as_version=4), path.name)
-        nbformat.write(_otter_student_notebook(student, specification), folder / path.name)
+        nbformat.write(otter_student_notebook(student, specification), folder / path.name)
         written += [folder / "grading.json", folder / path.name]
         if otter_zip:
             written.append(_otter_zip(specification, folder))
@@ -324,7 +362,7 @@ def _release_date(source: nbformat.NotebookNode, name: str) -> _datetime.date | 
 
 def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
     """Write the student release into OUT (see the module docstring); the paths written."""
-    from course.exercises import SOLUTIONS_DIR, STUDENT_DIR, _sources
+    from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
     out = Path(out)
     today = today or _datetime.date.today()
     if out.exists() and any(out.iterdir()):
@@ -338,7 +376,7 @@ def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
     for notebook in sorted((ROOT / "notebooks").glob("*.ipynb")):
         shutil.copy(notebook, out / "notebooks" / notebook.name)
         written.append(out / "notebooks" / notebook.name)
-    for path in _sources():
+    for path in _source_paths():
         student = STUDENT_DIR / path.name
         shutil.copy(student, out / "notebooks" / "exercises" / "student" / path.name)
         written.append(out / "notebooks" / "exercises" / "student" / path.name)

@@ -125,6 +125,8 @@ __all__ = [
     "sphere_point_function",
     # 05 ray–sphere
     "quadratic_coefficients", "visible_distance", "visible_distance_function",
+    # for graders
+    "Case", "FUNCTION_CHECKS", "cases_replaced", "RELATIVE",
 ]
 
 #: Relative tolerance for numbers and points: tight enough that a rounded 6.33 for
@@ -1747,3 +1749,45 @@ def visible_distance_function(function: Any) -> Feedback:
         "the distance to the nearest visible point", "visible_distance",
         "Return None when the eye sees nothing of the sphere",
         "the eye sees nothing of the sphere")
+
+
+# ======================================================================================
+# For graders: the function exercises on other cases
+# ======================================================================================
+
+#: One case of a function exercise (the arguments, a description, its tolerance).
+Case = _Case
+
+# The lister of each function exercise's practice cases, by the check's name.
+_PRACTICE_CASE_LISTERS = {
+    "project_point_function": "_project_point_cases",
+    "image_length_function": "_image_length_cases",
+    "perspective_point_function": "_perspective_cases",
+    "sphere_point_function": "_sphere_cases",
+    "visible_distance_function": "_visible_cases",
+}
+
+#: The checks whose answer is a function, run on cases.
+FUNCTION_CHECKS = tuple(_PRACTICE_CASE_LISTERS)
+
+
+@contextlib.contextmanager
+def cases_replaced(check: str, cases: Sequence[Case]) -> Iterator[None]:
+    """Within, the function exercise ``check`` runs a student's function on ``cases``.
+
+    For a grader (``course.grade``): the graded cases of its autograder, which students
+    do not have, judged with the same reading, traps and hints as the practice cases
+    listed in this module. Not thread-safe: one check at a time.
+    """
+    if check not in _PRACTICE_CASE_LISTERS:
+        raise ValueError(f"{check!r} is not a function exercise; those are {', '.join(FUNCTION_CHECKS)}")
+    if not cases or not all(isinstance(case, _Case) for case in cases):
+        raise TypeError("cases must be a non-empty sequence of checks.Case")
+    name = _PRACTICE_CASE_LISTERS[check]
+    namespace = globals()
+    practice = namespace[name]
+    namespace[name] = lambda: list(cases)
+    try:
+        yield
+    finally:
+        namespace[name] = practice

@@ -19,7 +19,7 @@ grader writes
 How a submission is graded
 --------------------------
 Each submission runs in its own fresh process, in its own temporary folder, with
-its output discarded (:func:`_run_submission`). That process runs the notebook's
+its output discarded (:mod:`course.submission`). That process runs the notebook's
 code cells in order; where a check cell stands, it does not run the check but
 sends the exercise's answer (the value of the names the autograder names, e.g.
 ``a``) to the grader as plain data (:mod:`course.wire`). A separate grading
@@ -45,7 +45,7 @@ Limits
   ended :data:`KILL_GRACE` seconds later.
 * :data:`FUNCTION_TIME_LIMIT` (2 s, ``--function-time-limit``): one call of a
   student's function on one hidden case.
-* :data:`OUTPUT_LIMIT`: output a submission prints is discarded (the first 10 kB
+* :data:`course.submission.OUTPUT_LIMIT`: output a submission prints is discarded (the first 10 kB
   are kept for its feedback).
 
 Parallel and in containers
@@ -63,8 +63,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
-import multiprocessing
 import os
 import shutil
 import signal
@@ -83,12 +81,13 @@ from typing import Any
 
 import nbformat
 
-from course import wire
+from course import submission, wire
 from course.points import check_call
 
 __all__ = [
-    "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE", "OUTPUT_LIMIT",
-    "Row", "Failure", "Gradebook", "grade", "load_autograders", "summary", "main",
+    "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE",
+    "Row", "Failure", "Gradebook", "grade", "load_autograders", "summary", "trap_name",
+    "docker_problem", "main",
 ]
 
 #: Seconds a submission's cells may run in total before the running cell is interrupted.
@@ -97,22 +96,6 @@ TIME_LIMIT = 60.0
 FUNCTION_TIME_LIMIT = 2.0
 #: Seconds between interrupting a submission and ending its process.
 KILL_GRACE = 5.0
-#: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
-OUTPUT_LIMIT = 10_000
-
-#: The module the grading server imports once, before forking a process per submission.
-_PRELOAD = ["course._grading_server"]
-
-# Exercises whose answer is a function: where course.checks keeps their practice cases
-# (a function that lists them, or a tuple), replaced by the graded cases in the grader's
-# own process while the check runs a second time.
-_PRACTICE_CASES = {
-    "project_point_function": ("_project_point_cases", "_PROJECT_POINT_CASES"),
-    "image_length_function": ("_image_length_cases", "_IMAGE_LENGTH_CASES"),
-    "perspective_point_function": ("_perspective_cases", "_PERSPECTIVE_CASES"),
-    "sphere_point_function": ("_sphere_cases", "_SPHERE_CASES"),
-    "visible_distance_function": ("_visible_cases", "_VISIBLE_CASES"),
-}
 
 
 # ======================================================================================
@@ -142,10 +125,6 @@ class Failure:
     problem: str
 
 
-#: (process start, total) seconds of each submission graded in this process, for the benchmark.
-_TIMINGS: list[tuple[float, float]] = []
-
-
 @dataclass
 class Gradebook:
     """Everything a batch produced, as written to OUT."""
@@ -154,146 +133,8 @@ class Gradebook:
     failures: list[Failure] = field(default_factory=list)
     seconds: float = 0.0
     submissions: int = 0
-
-
-# ======================================================================================
-# The submission's side (runs student code; sends only data)
-# ======================================================================================
-
-
-class _BoundedOutput(io.TextIOBase):
-    """A stream that keeps the first ``limit`` characters and counts the rest."""
-
-    def __init__(self, limit: int) -> None:
-        self.kept: list[str] = []
-        self.size = 0
-        self.limit = limit
-
-    def writable(self) -> bool:
-        return True
-
-    def write(self, text: Any) -> int:
-        text = str(text)
-        if self.size < self.limit:
-            self.kept.append(text[: self.limit - self.size])
-        self.size += len(text)
-        return len(text)
-
-    def flush(self) -> None:
-        pass
-
-
-def _capture(expressions: Sequence[str], namespace: dict, functions: list) -> list:
-    values = []
-    for expression in expressions:
-        try:
-            value = eval(expression, namespace)  # the autograder's answer name, e.g. "a"
-        except BaseException as problem:  # noqa: BLE001 - anything the answer's code raises
-            values.append({"missing": f"{type(problem).__name__}: {problem}"[:500]})
-            continue
-        try:
-            values.append({"value": wire.encode(value, functions)})
-        except BaseException as problem:  # noqa: BLE001
-            values.append({"missing": f"the answer could not be read: {type(problem).__name__}"})
-    return values
-
-
-def _run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[tuple[str, list[str]]]],
-                    at_end: list[tuple[str, list[str]]], workdir: str, time_limit: float) -> None:
-    """Run a submission's cells in this (fresh) process; answer the grader's calls.
-
-    Messages sent: ``{"cell": i}`` before each cell, ``{"error": …}`` when a cell raises,
-    ``{"capture": key, "values": […]}`` at each check cell, ``{"done": …}`` at the end;
-    then it answers ``{"call": f, "args": […]}`` with ``{"returned": …}`` or
-    ``{"raised": [type, message]}`` until the grader closes the connection.
-    """
-    try:
-        os.chdir(workdir)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        stdin = os.open(os.devnull, os.O_RDONLY)
-        os.dup2(stdin, 0)
-    except OSError:
-        pass
-    output = _BoundedOutput(OUTPUT_LIMIT)
-    sys.stdout = sys.stderr = output
-    sys.stdin = io.StringIO()
-    send = channel.send_bytes
-
-    from IPython.core.interactiveshell import InteractiveShell
-    shell = InteractiveShell.instance(colors="nocolor")
-    namespace = shell.user_ns
-    # exit() and quit() raise SystemExit, as in plain Python (IPython's would only ask to stop)
-    namespace["exit"] = namespace["quit"] = sys.exit
-    functions: list = []
-    started_at = time.time()  # the process and its shell are ready: the rest is the notebook's work
-
-    interrupted = threading.Event()
-
-    def interrupt() -> None:
-        interrupted.set()
-        import _thread
-        _thread.interrupt_main()
-
-    watchdog = threading.Timer(time_limit, interrupt)
-    watchdog.daemon = True
-    watchdog.start()
-    stopped_at = None
-    try:
-        for index, source in enumerate(cells):
-            if interrupted.is_set():
-                stopped_at = index
-                break
-            send(wire.dumps({"cell": index}))
-            if source.strip():
-                result = shell.run_cell(source, store_history=False, silent=False)
-                error = result.error_in_exec or result.error_before_exec
-                if interrupted.is_set():
-                    stopped_at = index
-                    break
-                if error is not None:
-                    send(wire.dumps({"error": index, "type": type(error).__name__,
-                                     "message": str(error)[:300]}))
-            for key, expressions in captures.get(index, []):
-                send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
-    except KeyboardInterrupt:
-        stopped_at = -1 if stopped_at is None else stopped_at
-    watchdog.cancel()
-    for key, expressions in at_end:
-        send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
-    send(wire.dumps({"done": {"stopped_at": stopped_at, "output_size": output.size, "started_at": started_at}}))
-    _serve_calls(channel, functions)
-
-
-def _serve_calls(channel: Any, functions: list) -> None:
-    while True:
-        try:
-            request = wire.loads(channel.recv_bytes())
-        except (EOFError, OSError):
-            break
-        call_id = request.get("id") if isinstance(request, dict) else None
-        try:
-            function = functions[int(request["call"])]
-            arguments = wire.decode(request["args"])
-        except Exception as problem:  # noqa: BLE001 - a grader bug, reported back
-            channel.send_bytes(wire.dumps({"id": call_id, "raised": ["GraderError", str(problem)]}))
-            continue
-        try:
-            returned = function(*arguments)
-            reply = {"id": call_id, "returned": wire.encode(returned, [])}
-        except BaseException as problem:  # noqa: BLE001 - SystemExit and KeyboardInterrupt too
-            reply = {"id": call_id, "raised": [type(problem).__name__, str(problem)[:500]]}
-        channel.send_bytes(wire.dumps(reply))
-    os._exit(0)
-
-
-def _submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
-                     workdir: str, time_limit: float) -> None:
-    try:
-        _run_submission(channel, cells, captures, at_end, workdir, time_limit)
-    finally:
-        os._exit(0)
+    #: (process start, total) seconds of each submission: fork and shell, then cells and judging
+    timings: list[tuple[float, float]] = field(default_factory=list)
 
 
 # ======================================================================================
@@ -388,37 +229,8 @@ def _given(argument: dict) -> Any:
     return wire.decode(argument["given"])
 
 
-def _feedback_row(feedback: Any) -> tuple[str, str]:
-    status = getattr(feedback, "status", None)
-    message = getattr(feedback, "message", None)
-    if status not in {"correct", "wrong", "unanswered"} or not isinstance(message, str):
-        return "wrong", f"the check gave no verdict: {feedback!r}"[:300]
-    return status, message
-
-
-def _judge_function(checks: Any, exercise: dict, function: Any) -> Any:
-    """The practice cases first (the student's own hints), then the graded cases."""
-    check = getattr(checks, exercise["check"])
-    feedback = check(function)
-    graded = exercise.get("graded_cases")
-    if not getattr(feedback, "passed", False) or not graded or exercise["check"] not in _PRACTICE_CASES:
-        return feedback
-    case_type = checks._Case
-    cases = tuple(case_type(tuple(wire.decode(case["arguments"])), case["description"],
-                            float(case.get("rtol", checks.RELATIVE))) for case in graded)
-    lister, constant = _PRACTICE_CASES[exercise["check"]]
-    name, replacement = ((lister, lambda: list(cases)) if callable(getattr(checks, lister, None))
-                         else (constant, cases))
-    practice = getattr(checks, name)
-    setattr(checks, name, replacement)
-    try:
-        return check(function)
-    finally:
-        setattr(checks, name, practice)
-
-
 def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, str]:
-    from course import checks
+    from course import autograder
     answers = iter(values)
     arguments, keywords = [], {}
     for argument in exercise["arguments"]:
@@ -432,11 +244,7 @@ def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, 
             arguments.append(_given(argument))
     for name, argument in exercise.get("keywords", {}).items():
         keywords[name] = _given(argument)
-    if exercise["check"] in _PRACTICE_CASES and not keywords and len(arguments) == 1:
-        feedback = _judge_function(checks, exercise, arguments[0])
-    else:
-        feedback = getattr(checks, exercise["check"])(*arguments, **keywords)
-    return _feedback_row(feedback)
+    return autograder.judge(exercise, arguments, keywords)
 
 
 def _grading_main(channel: Any, results: Any, autograder: dict, process_id: int,
@@ -519,14 +327,6 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
 # ======================================================================================
 
 
-def _context() -> multiprocessing.context.BaseContext:
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(_PRELOAD)
-        return context
-    return multiprocessing.get_context("spawn")
-
-
 def load_autograders(directory: Path) -> dict[str, dict]:
     """The autograders written by ``python -m course.exercises autograder``, by set name."""
     import json
@@ -538,15 +338,6 @@ def load_autograders(directory: Path) -> dict[str, dict]:
     if not found:
         raise SystemExit(f"no autograders in {directory}: run `python -m course.exercises autograder {directory}`")
     return found
-
-
-def without_check(source: str) -> str:
-    """A check cell's code without its ``checks.<name>(…)`` call: the grader judges, not the cell."""
-    call = check_call(source)
-    if call is None:
-        return source
-    lines = source.split("\n")
-    return "\n".join(lines[: call.lineno - 1] + lines[call.end_lineno:])
 
 
 def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str], dict, list, bool]:
@@ -572,19 +363,19 @@ def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str],
             expressions = [argument["answer"] for argument in exercise["arguments"] if "answer" in argument]
             captures.setdefault(index, []).append((exercise["id"], expressions))
             found.add(exercise["id"])
-            cells[index] = without_check(source)
+            cells[index] = submission.without_check(source)
     at_end = [(exercise["id"], [argument["answer"] for argument in exercise["arguments"] if "answer" in argument])
               for exercise in autograder["exercises"] if exercise["id"] not in found]
     return cells, captures, at_end, bool(found)
 
 
 def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits: dict,
-               workroot: Path) -> tuple[list[Row], list[Failure], str]:
+               workroot: Path) -> tuple[list[Row], list[Failure], str, tuple[float, float] | None]:
     name = path.stem
     autograder = autograders.get(name)
     if autograder is None:
         return [], [Failure(student, name, f"no autograder for a set named {name!r} "
-                                           f"(known: {', '.join(sorted(autograders))})")], ""
+                                           f"(known: {', '.join(sorted(autograders))})")], "", None
 
     def rows_all(status: str, message: str) -> list[Row]:
         return [Row(student, name, exercise["id"], 0, exercise["points"], status, message)
@@ -595,7 +386,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         cells, captures, at_end, found = _plan(notebook, autograder)
     except Exception as problem:  # noqa: BLE001 - any unreadable file
         reason = f"the file is not a readable notebook (.ipynb): {type(problem).__name__}: {str(problem)[:200]}"
-        return rows_all("not graded", reason), [Failure(student, name, reason)], ""
+        return rows_all("not graded", reason), [Failure(student, name, reason)], "", None
     failures = []
     if not found:
         failures.append(Failure(student, name, f"none of the check cells of {name} are in this notebook: "
@@ -604,7 +395,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     shutil.copy(path, Path(workdir) / path.name)
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
-    process = context.Process(target=_submission_main, daemon=True,
+    process = context.Process(target=submission.submission_main, daemon=True,
                               args=(student_end, cells, captures, at_end, workdir, limits["time"]))
     grader = None
     launched = time.time()
@@ -620,8 +411,9 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         grader_end.close()
         results_send.close()
         # the grader's own limit: the cells' time, then every function call at its limit
-        cases = sum(len(exercise.get("graded_cases") or []) + 12 for exercise in autograder["exercises"]
-                    if exercise["check"] in _PRACTICE_CASES)
+        # (a function exercise: its graded cases and at most about 40 practice cases)
+        cases = sum(len(exercise["graded_cases"]) + 40 for exercise in autograder["exercises"]
+                    if exercise.get("graded_cases"))
         deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60
                     + cases * limits["function"])
         grader_problem = None
@@ -664,9 +456,10 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         failures.append(Failure(student, name, grader_problem))
     notes = "\n".join(f"- {error}" for error in log.get("errors", []))
     started_at = log.get("started_at")
+    timing = None
     if isinstance(started_at, (int, float)):
-        _TIMINGS.append((max(started_at - launched, 0.0), time.time() - launched))
-    return rows, failures, notes
+        timing = (max(started_at - launched, 0.0), time.time() - launched)
+    return rows, failures, notes, timing
 
 
 def _submissions(folder: Path) -> list[tuple[str, Path]]:
@@ -732,7 +525,7 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         raise ValueError(f"the submissions folder {submissions} does not exist")
     work = _submissions(submissions)
     jobs = jobs or os.cpu_count() or 1
-    context = _context()
+    context = submission.process_context()
     limits = {"time": time_limit, "function": function_time_limit}
     book = Gradebook(submissions=len(work))
     progress = _Progress(len(work), quiet)
@@ -741,20 +534,23 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     if workroot is not None:
         Path(workroot).mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="course-grade-", dir=workroot) as workroot:
-        def one(item: tuple[str, Path]) -> tuple[list[Row], list[Failure], str, str, str]:
+        def one(item: tuple[str, Path]) -> tuple:
             student, path = item
             try:
-                rows, failures, note = _grade_one(context, student, path, autograders, limits, Path(workroot))
+                rows, failures, note, timing = _grade_one(context, student, path, autograders, limits,
+                                                          Path(workroot))
             except Exception as problem:  # noqa: BLE001 - one bad submission never stops the batch
-                rows, failures, note = [], [Failure(student, path.stem, f"internal error: {problem!r}")], ""
+                rows, failures, note, timing = [], [Failure(student, path.stem, f"internal error: {problem!r}")], "", None
             progress.step(f"{student}/{path.name}")
-            return rows, failures, note, student, path.stem
+            return rows, failures, note, timing, student, path.stem
 
         with ThreadPoolExecutor(max_workers=jobs) as pool:
-            for rows, failures, note, student, name in pool.map(one, work):
+            for rows, failures, note, timing, student, name in pool.map(one, work):
                 book.rows.extend(rows)
                 book.failures.extend(failures)
                 notes[(student, name)] = note
+                if timing is not None:
+                    book.timings.append(timing)
     book.seconds = time.monotonic() - started
     _write(book, out, notes)
     return book
@@ -807,7 +603,7 @@ def _write(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> Non
     (out / "summary.md").write_text(summary(book), encoding="utf-8")
 
 
-def _trap_name(message: str) -> str:
+def trap_name(message: str) -> str:
     """A wrong answer's hint, shortened to its first clause: the trap it names."""
     for separator in (": ", "; ", ". "):
         head, found, _ = message.partition(separator)
@@ -829,7 +625,7 @@ def summary(book: Gradebook, traps_shown: int = 3) -> str:
     for (notebook, exercise), rows in sorted(by_exercise.items()):
         count = Counter(row.status for row in rows)
         average = sum(row.points for row in rows) / len(rows)
-        traps = Counter(_trap_name(row.message) for row in rows if row.status == "wrong")
+        traps = Counter(trap_name(row.message) for row in rows if row.status == "wrong")
         shown = "; ".join(f"{name} ({number})" for name, number in traps.most_common(traps_shown))
         lines.append(f"| {notebook} | {exercise} | {average:.2f} / {rows[0].max_points:g} | {count['correct']} | "
                      f"{count['wrong']} | {count['unanswered']} | {count['not graded']} | "
@@ -848,7 +644,7 @@ def summary(book: Gradebook, traps_shown: int = 3) -> str:
 # ======================================================================================
 
 
-def _docker_available() -> str | None:
+def docker_problem() -> str | None:
     """None when a Docker daemon answers; otherwise why not."""
     if shutil.which("docker") is None:
         return "the `docker` command is not installed"
@@ -863,7 +659,7 @@ def _docker_available() -> str | None:
 
 
 def _grade_with_docker(submissions: Path, out: Path, autograder_dir: Path, jobs: int) -> int:
-    problem = _docker_available()
+    problem = docker_problem()
     if problem is not None:
         print(f"error: --docker needs a running Docker daemon, and {problem}. Grade without --docker "
               "(a fresh process per submission on this machine), or start Docker.", file=sys.stderr)
@@ -927,7 +723,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not (autograder_dir.is_dir() and any(autograder_dir.glob("*/grading.json"))):
             builder.build_autograders(autograder_dir, otter_zip=args.docker)
     if args.docker:
-        if _docker_available() is not None:
+        if docker_problem() is not None:
             return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or 1)
         return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or os.cpu_count() or 1)
     try:

@@ -289,7 +289,7 @@ def test_the_summary_names_class_averages_and_traps(batch):
     text = (out / "summary.md").read_text(encoding="utf-8")
     assert text == grade.summary(book)
     line = next(line for line in text.splitlines() if line.startswith("| 01_point_onto_plane | 1.2 |"))
-    trap = grade._trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
+    trap = grade.trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
     assert f"{trap} (1)" in line  # one student, "trap", fell into it
     assert "Failures" in text
 
@@ -309,7 +309,7 @@ def test_the_batch_exits_zero_from_the_command_line_and_lists_failures(tmp_path,
 
 
 def test_docker_is_refused_clearly_without_a_daemon(tmp_path, autograder_dir):
-    if grade._docker_available() is None:
+    if grade.docker_problem() is None:
         pytest.skip("a Docker daemon is running here")
     result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path), "--out", str(tmp_path / "out"),
                              "--autograder", str(autograder_dir), "--docker"],
@@ -330,7 +330,7 @@ def test_the_autograder_holds_the_graded_cases_and_the_package_does_not(autograd
 
 
 def test_a_different_seed_gives_different_random_graded_cases():
-    loader = autograder._load_graded_cases()
+    loader = autograder.load_graded_cases()
     first = loader.graded_cases("project_point_function", 1)
     second = loader.graded_cases("project_point_function", 2)
     assert [d for _, d in first][:3] == [d for _, d in second][:3]  # the fixed cases
@@ -355,7 +355,7 @@ def test_otter_run_grades_with_a_generated_autograder(tmp_path):
     # its check cells tagged for otter as in the autograder's student notebook
     solution = _notebook(SOLUTIONS_DIR, "01_point_onto_plane")
     solution.cells = [cell for cell in solution.cells if "hidden-tests" not in cell.metadata.get("tags", [])]
-    student = autograder._otter_student_notebook(
+    student = autograder.otter_student_notebook(
         _with_answer(solution, "1.2", "ANSWER = 2 * 4 + 1 * 5 + 2 * 6 - 6"), {"set": "01_point_onto_plane"})
     submission = tmp_path / "run" / "01_point_onto_plane.ipynb"
     submission.parent.mkdir()
@@ -383,7 +383,7 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
     assert not any(name.startswith("exercises/") or "solutions" in name or name.endswith(".zip")
                    for name in names)
     assert {f"notebooks/exercises/student/{name}.ipynb" for name in SETS} <= names
-    loader = autograder._load_graded_cases()
+    loader = autograder.load_graded_cases()
     graded = [description for check in loader.GENERATORS for _, description in loader.graded_cases(check, 0)]
     for path in files:
         if path.suffix in {".py", ".ipynb", ".md"}:

@@ -1,0 +1,191 @@
+"""A submission's side of grading: run its cells in a fresh process, send only data.
+
+:mod:`course.grade` starts one process per submission with :func:`process_context` and
+:func:`submission_main`. That process runs the notebook's code cells in order, each check
+cell without its check call (:func:`without_check`), and right after each check cell
+sends the values of the exercise's answer names as plain data (:mod:`course.wire`).
+Then it answers the grader's calls of the student's functions until the grader closes
+the connection. It never sees a hidden test, a graded case before the call that uses
+it, or the grader's results; this is the process a sandbox wraps.
+
+Messages sent: ``{"cell": i}`` before each cell, ``{"error": …}`` when a cell raises,
+``{"capture": key, "values": […]}`` after each check cell, ``{"done": …}`` at the end;
+then ``{"call": f, "id": n, "args": […]}`` is answered with ``{"id": n, "returned": …}``
+or ``{"id": n, "raised": [type, message]}``.
+"""
+
+from __future__ import annotations
+
+import io
+import multiprocessing
+import os
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from course import wire
+from course.points import check_call
+
+__all__ = ["OUTPUT_LIMIT", "PRELOAD", "process_context", "without_check", "run_submission",
+           "submission_main"]
+
+#: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
+OUTPUT_LIMIT = 10_000
+
+#: The module the grading server imports once, before forking a process per submission.
+PRELOAD = ["course._grading_server"]
+
+
+def process_context() -> multiprocessing.context.BaseContext:
+    """Fork every process from one server that has imported the course (POSIX), else spawn."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(PRELOAD)
+        return context
+    return multiprocessing.get_context("spawn")
+
+
+def without_check(source: str) -> str:
+    """A check cell's code without its ``checks.<name>(…)`` call: the grader judges, not the cell."""
+    call = check_call(source)
+    if call is None:
+        return source
+    lines = source.split("\n")
+    return "\n".join(lines[: call.lineno - 1] + lines[call.end_lineno:])
+
+
+class _BoundedOutput(io.TextIOBase):
+    """A stream that keeps the first ``limit`` characters and counts the rest."""
+
+    def __init__(self, limit: int) -> None:
+        self.kept: list[str] = []
+        self.size = 0
+        self.limit = limit
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: Any) -> int:
+        text = str(text)
+        if self.size < self.limit:
+            self.kept.append(text[: self.limit - self.size])
+        self.size += len(text)
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+def _capture(expressions: Sequence[str], namespace: dict, functions: list) -> list:
+    values = []
+    for expression in expressions:
+        try:
+            value = eval(expression, namespace)  # the autograder's answer name, e.g. "a"
+        except BaseException as problem:  # noqa: BLE001 - anything the answer's code raises
+            values.append({"missing": f"{type(problem).__name__}: {problem}"[:500]})
+            continue
+        try:
+            values.append({"value": wire.encode(value, functions)})
+        except BaseException as problem:  # noqa: BLE001
+            values.append({"missing": f"the answer could not be read: {type(problem).__name__}"})
+    return values
+
+
+def run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[tuple[str, list[str]]]],
+                    at_end: list[tuple[str, list[str]]], workdir: str, time_limit: float) -> None:
+    """Run a submission's cells in this (fresh) process; answer the grader's calls.
+
+    ``cells`` are the code cells (check calls removed), ``captures[i]`` the (exercise,
+    answer names) to send after cell i, ``at_end`` those whose check cell is missing,
+    ``time_limit`` the seconds all cells may take before the running one is interrupted.
+    """
+    try:
+        os.chdir(workdir)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        stdin = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(stdin, 0)
+    except OSError:
+        pass
+    output = _BoundedOutput(OUTPUT_LIMIT)
+    sys.stdout = sys.stderr = output
+    sys.stdin = io.StringIO()
+    send = channel.send_bytes
+
+    from IPython.core.interactiveshell import InteractiveShell
+    shell = InteractiveShell.instance(colors="nocolor")
+    namespace = shell.user_ns
+    # exit() and quit() raise SystemExit, as in plain Python (IPython's would only ask to stop)
+    namespace["exit"] = namespace["quit"] = sys.exit
+    functions: list = []
+    started_at = time.time()  # the process and its shell are ready: the rest is the notebook's work
+
+    interrupted = threading.Event()
+
+    def interrupt() -> None:
+        interrupted.set()
+        import _thread
+        _thread.interrupt_main()
+
+    watchdog = threading.Timer(time_limit, interrupt)
+    watchdog.daemon = True
+    watchdog.start()
+    stopped_at = None
+    try:
+        for index, source in enumerate(cells):
+            if interrupted.is_set():
+                stopped_at = index
+                break
+            send(wire.dumps({"cell": index}))
+            if source.strip():
+                result = shell.run_cell(source, store_history=False, silent=False)
+                error = result.error_in_exec or result.error_before_exec
+                if interrupted.is_set():
+                    stopped_at = index
+                    break
+                if error is not None:
+                    send(wire.dumps({"error": index, "type": type(error).__name__,
+                                     "message": str(error)[:300]}))
+            for key, expressions in captures.get(index, []):
+                send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
+    except KeyboardInterrupt:
+        stopped_at = -1 if stopped_at is None else stopped_at
+    watchdog.cancel()
+    for key, expressions in at_end:
+        send(wire.dumps({"capture": key, "values": _capture(expressions, namespace, functions)}))
+    send(wire.dumps({"done": {"stopped_at": stopped_at, "output_size": output.size, "started_at": started_at}}))
+    _serve_calls(channel, functions)
+
+
+def _serve_calls(channel: Any, functions: list) -> None:
+    while True:
+        try:
+            request = wire.loads(channel.recv_bytes())
+        except (EOFError, OSError):
+            break
+        call_id = request.get("id") if isinstance(request, dict) else None
+        try:
+            function = functions[int(request["call"])]
+            arguments = wire.decode(request["args"])
+        except Exception as problem:  # noqa: BLE001 - a grader bug, reported back
+            channel.send_bytes(wire.dumps({"id": call_id, "raised": ["GraderError", str(problem)]}))
+            continue
+        try:
+            returned = function(*arguments)
+            reply = {"id": call_id, "returned": wire.encode(returned, [])}
+        except BaseException as problem:  # noqa: BLE001 - SystemExit and KeyboardInterrupt too
+            reply = {"id": call_id, "raised": [type(problem).__name__, str(problem)[:500]]}
+        channel.send_bytes(wire.dumps(reply))
+    os._exit(0)
+
+
+def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
+                    workdir: str, time_limit: float) -> None:
+    """The target of a submission's process: :func:`run_submission`, then the process ends."""
+    try:
+        run_submission(channel, cells, captures, at_end, workdir, time_limit)
+    finally:
+        os._exit(0)
