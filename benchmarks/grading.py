@@ -84,12 +84,14 @@ def main(argv: list[str] | None = None) -> int:
     subprocess.run([sys.executable, "-c", "import course._grading_server"], check=True, cwd=ROOT)
     server = time.perf_counter() - server
 
-    starts = [start for start, _ in timings]
-    works = [total - start for start, total in timings]
+    starts = [start for _, _, start, _ in timings]
+    answered = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 0]
+    blank = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 1]
     print(f"graded {book.submissions} notebooks on {jobs} processes in {book.seconds:.1f} s: "
           f"{per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
-    print(f"per notebook (median of {len(timings)}): process start {statistics.median(starts) * 1000:.0f} ms, "
-          f"work {statistics.median(works):.2f} s (cells run and answers judged)")
+    print(f"per notebook (medians): process start {statistics.median(starts) * 1000:.0f} ms; work "
+          f"(cells run, answers judged) {statistics.median(answered):.2f} s answered, "
+          f"{statistics.median(blank):.2f} s blank")
     print(f"reference, a fresh Jupyter kernel per notebook (nbclient, 05_ray_sphere solutions): "
           f"kernel start {kernel_start:.2f} s, cells {kernel_work:.2f} s; "
           f"kernel start / process start = {kernel_start / max(statistics.median(starts), 1e-6):.0f}×")

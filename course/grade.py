@@ -133,8 +133,9 @@ class Gradebook:
     failures: list[Failure] = field(default_factory=list)
     seconds: float = 0.0
     submissions: int = 0
-    #: (process start, total) seconds of each submission: fork and shell, then cells and judging
-    timings: list[tuple[float, float]] = field(default_factory=list)
+    #: (student, notebook, process start, total) seconds of each submission: the fork and its
+    #: shell, then everything (cells run, answers judged)
+    timings: list[tuple[str, str, float, float]] = field(default_factory=list)
 
 
 # ======================================================================================
@@ -550,7 +551,7 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
                 book.failures.extend(failures)
                 notes[(student, name)] = note
                 if timing is not None:
-                    book.timings.append(timing)
+                    book.timings.append((student, name, *timing))
     book.seconds = time.monotonic() - started
     _write(book, out, notes)
     return book
