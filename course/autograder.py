@@ -118,7 +118,7 @@ def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) 
     with tempfile.TemporaryDirectory(prefix="course-record-") as workdir:
         process = context.Process(target=submission.submission_main, daemon=True,
                                   args=(student_end, cells, captures, [], workdir, 600.0))
-        process.start()
+        submission.start(process)
         student_end.close()
         recorded: dict[str, list] = {}
         errors = []

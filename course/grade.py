@@ -279,20 +279,22 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
             message = submission.receive(deadline - time.monotonic())
         except TimeoutError:
             submission.stop(f"the notebook did not stop within {time_limit + KILL_GRACE:g} s")
-            ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}, and the process did not stop"
+            ended = f"the time limit of {time_limit:g} s was reached in code cell {last_cell}, and the process did not stop"
             break
         except wire.WireError:
             continue
         if message is None:
             submission.gone = "the notebook's process ended"
-            ended = f"the notebook's process ended in cell {last_cell} (os._exit, exit() or a crash)"
+            ended = f"the notebook's process ended in code cell {last_cell} (os._exit, exit() or a crash)"
             break
         if not isinstance(message, dict):
             continue
         if "cell" in message:
-            last_cell = message["cell"]
+            last_cell = int(message["cell"]) + 1 if isinstance(message["cell"], int) else None  # 1 = the first
         elif "error" in message:
-            errors.append(f"cell {message.get('error')} raised {message.get('type')}: {message.get('message')}")
+            number = message.get("error")
+            number = number + 1 if isinstance(number, int) else "?"
+            errors.append(f"code cell {number} raised {message.get('type')}: {message.get('message')}")
         elif "capture" in message and isinstance(message.get("values"), list):
             captured.setdefault(str(message["capture"]), message["values"])
         elif "done" in message:
@@ -300,7 +302,7 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
             stopped, started_at = done.get("stopped_at"), done.get("started_at")
             break
     if stopped is not None:
-        ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}; the cell was interrupted"
+        ended = f"the time limit of {time_limit:g} s was reached in code cell {last_cell}; the cell was interrupted"
     results.send_bytes(wire.dumps({"log": {"errors": errors[:20], "ended": ended, "started_at": started_at}}))
     for exercise in autograder["exercises"]:
         key = exercise["id"]
@@ -403,12 +405,12 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     verdicts: dict[str, tuple[str, str]] = {}
     log: dict = {}
     try:
-        process.start()
+        submission.start(process)
         student_end.close()
         grader = context.Process(target=_grading_main, daemon=True,
                                  args=(grader_end, results_send, autograder, process.pid,
                                        limits["time"], limits["function"]))
-        grader.start()
+        submission.start(grader)
         grader_end.close()
         results_send.close()
         # the grader's own limit: the cells' time, then every function call at its limit
@@ -686,21 +688,6 @@ def _grade_with_docker(submissions: Path, out: Path, autograder_dir: Path, jobs:
 # ======================================================================================
 
 
-def _detach_main_module() -> None:
-    """Keep child processes from re-running ``python -m course.grade`` as their main module.
-
-    multiprocessing's forkserver and spawn start every child by importing the parent's
-    ``__main__`` again (here this module, nbformat and all); the children need only what
-    the server preloaded, so the main module is made anonymous for them.
-    """
-    main_module = sys.modules.get("__main__")
-    if main_module is not None and getattr(main_module, "__spec__", None) is not None:
-        if getattr(main_module.__spec__, "name", "") == __spec__.name:
-            main_module.__spec__ = None
-            if hasattr(main_module, "__file__"):
-                del main_module.__file__
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.grade", description=__doc__.splitlines()[0])
     parser.add_argument("submissions", type=Path, help="folder of <student>/<NN_topic>.ipynb")
@@ -742,7 +729,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     # Run the importable copy of this module: child processes find its functions by
-    # name (course.grade._submission_main) and need not re-run this script.
-    _detach_main_module()
+    # name (course.grade._grading_main), not as functions of a script.
     from course.grade import main as _main
     sys.exit(_main())

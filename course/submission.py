@@ -28,7 +28,7 @@ from typing import Any
 from course import wire
 from course.points import check_call
 
-__all__ = ["OUTPUT_LIMIT", "PRELOAD", "process_context", "without_check", "run_submission",
+__all__ = ["OUTPUT_LIMIT", "PRELOAD", "process_context", "start", "without_check", "run_submission",
            "submission_main"]
 
 #: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
@@ -45,6 +45,30 @@ def process_context() -> multiprocessing.context.BaseContext:
         context.set_forkserver_preload(PRELOAD)
         return context
     return multiprocessing.get_context("spawn")
+
+
+_STARTING = threading.Lock()
+
+
+def start(process: Any) -> None:
+    """Start a process of :func:`process_context` without it re-running the caller's main script.
+
+    multiprocessing starts a forkserver or spawn child by running the parent's ``__main__``
+    again (a lecturer's script, ``python -m course.grade`` itself); the children need only
+    what the server preloaded, so the main module is anonymous while they start.
+    """
+    main = sys.modules.get("__main__")
+    with _STARTING:
+        saved = {name: main.__dict__[name] for name in ("__spec__", "__file__")
+                 if main is not None and name in main.__dict__}
+        try:
+            if main is not None:
+                main.__dict__["__spec__"] = None
+                main.__dict__.pop("__file__", None)
+            process.start()
+        finally:
+            if main is not None:
+                main.__dict__.update(saved)
 
 
 def without_check(source: str) -> str:
