@@ -53,7 +53,7 @@ SOURCE_DIR = ROOT / "exercises" / "source"
 GRADED_CASES = ROOT / "exercises" / "graded_cases.py"
 
 #: Files of the package that stay out of the student release: the grader and the autograder builder.
-RELEASE_EXCLUDED = ("autograder.py", "grade.py")
+RELEASE_EXCLUDED = ("autograder.py", "grade.py", "_grading_server.py")
 
 
 def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int]) -> set[str]:

@@ -282,7 +282,12 @@ def _add_lecturer_commands(commands: argparse._SubParsersAction) -> None:
 def _run_lecturer_command(args: argparse.Namespace) -> int:
     import datetime
 
-    from course import autograder
+    try:
+        from course import autograder
+    except ImportError:
+        print("error: the grading tools (course/autograder.py) are not part of the student release",
+              file=sys.stderr)
+        return 2
     try:
         if args.command == "autograder":
             written = autograder.build_autograders(args.out, args.names, seed=args.seed,

@@ -20,9 +20,9 @@ How a submission is graded
 --------------------------
 Each submission runs in its own fresh process, in its own temporary folder, with
 its output discarded (:mod:`course.submission`). That process runs the notebook's
-code cells in order; where a check cell stands, it does not run the check but
-sends the exercise's answer (the value of the names the autograder names, e.g.
-``a``) to the grader as plain data (:mod:`course.wire`). A separate grading
+code cells in order, each check cell without its check call, and right after a
+check cell sends the exercise's answer (the value of the name the autograder
+names, e.g. ``a_warm_up``) to the grader as plain data (:mod:`course.wire`). A separate grading
 process, which never runs student code, rebuilds the answer, takes the
 exercise's given data from the autograder (not from the submission), and calls
 the same check of :mod:`course.checks` a student sees in the notebook, so a ✗
@@ -45,8 +45,8 @@ Limits
   ended :data:`KILL_GRACE` seconds later.
 * :data:`FUNCTION_TIME_LIMIT` (2 s, ``--function-time-limit``): one call of a
   student's function on one hidden case.
-* :data:`course.submission.OUTPUT_LIMIT`: output a submission prints is discarded (the first 10 kB
-  are kept for its feedback).
+* Output a submission prints is dropped: the grader never reads it (a submission
+  that prints megabytes, or "TOTAL SCORE: 100/100", changes nothing).
 
 Parallel and in containers
 --------------------------

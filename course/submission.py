@@ -31,7 +31,8 @@ from course.points import check_call
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "process_context", "start", "without_check", "run_submission",
            "submission_main"]
 
-#: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
+#: Characters of a submission's printed output kept in its own process (its size is
+#: reported to the grader; the text never leaves the process).
 OUTPUT_LIMIT = 10_000
 
 #: The module the grading server imports once, before forking a process per submission.

@@ -379,7 +379,7 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
     assert written
     files = [path for path in release.rglob("*") if path.is_file()]
     names = {path.relative_to(release).as_posix() for path in files}
-    assert "course/grade.py" not in names and "course/autograder.py" not in names
+    assert not {"course/grade.py", "course/autograder.py", "course/_grading_server.py"} & names
     assert not any(name.startswith("exercises/") or "solutions" in name or name.endswith(".zip")
                    for name in names)
     assert {f"notebooks/exercises/student/{name}.ipynb" for name in SETS} <= names
