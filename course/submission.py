@@ -19,6 +19,7 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import time
@@ -152,8 +153,11 @@ def run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[
 
     def interrupt() -> None:
         interrupted.set()
-        import _thread
-        _thread.interrupt_main()
+        if hasattr(signal, "pthread_kill"):  # a real SIGINT also wakes a sleeping main thread
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        else:
+            import _thread
+            _thread.interrupt_main()
 
     watchdog = threading.Timer(time_limit, interrupt)
     watchdog.daemon = True

@@ -119,7 +119,7 @@ def _class(root: Path) -> Path:
         "def ANSWER(P, plane):\n    while True:\n        pass\n"))
     # a cell that never finishes: 2.1 and 2.2 are reached, 2.3 and 2.4 are not
     put("endless_cell", "02_segment_onto_plane", _with_cell_after(
-        _notebook(SOLUTIONS_DIR, "02_segment_onto_plane"), "2.2", "import time\nwhile True:\n    time.sleep(1)"))
+        _notebook(SOLUTIONS_DIR, "02_segment_onto_plane"), "2.2", "import time\ntime.sleep(10_000)"))
     # a kernel that exits after 3.2
     put("exits", "03_perspective", _with_cell_after(
         _notebook(SOLUTIONS_DIR, "03_perspective"), "3.2", "import os\nos._exit(3)"))
