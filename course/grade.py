@@ -398,15 +398,19 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     shutil.copy(path, Path(workdir) / path.name)
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
-    process = context.Process(target=submission.submission_main, daemon=True,
-                              args=(student_end, cells, captures, at_end, workdir, limits["time"]))
+    if limits.get("isolation") == "subprocess":
+        process = _SubprocessSubmission(student_end, cells, captures, at_end, workdir, limits["time"])
+    else:
+        process = context.Process(target=submission.submission_main, daemon=True,
+                                  args=(student_end, cells, captures, at_end, workdir, limits["time"]))
     grader = None
     launched = time.time()
     verdicts: dict[str, tuple[str, str]] = {}
     log: dict = {}
     try:
         submission.start(process)
-        student_end.close()
+        if not isinstance(process, _SubprocessSubmission):  # there the relay keeps it
+            student_end.close()
         grader = context.Process(target=_grading_main, daemon=True,
                                  args=(grader_end, results_send, autograder, process.pid,
                                        limits["time"], limits["function"]))
@@ -465,6 +469,70 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     return rows, failures, notes, timing
 
 
+class _SubprocessSubmission:
+    """A submission's process started as ``python -m course.submission`` (a command a sandbox
+    can wrap), relayed to the grading process's connection; used like a multiprocessing Process."""
+
+    def __init__(self, connection: Any, cells: Sequence[str], captures: dict, at_end: list,
+                 workdir: str, time_limit: float) -> None:
+        self.connection = connection
+        self.job = {"cells": list(cells), "captures": {str(index): items for index, items in captures.items()},
+                    "at_end": at_end, "workdir": workdir, "time_limit": time_limit}
+        self.workdir = workdir
+        self.popen: subprocess.Popen | None = None
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    def start(self) -> None:
+        self.popen = subprocess.Popen(submission.COMMAND, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                      stderr=subprocess.DEVNULL, cwd=self.workdir)
+        stream = submission.StreamChannel(self.popen.stdout, self.popen.stdin)
+        stream.send_bytes(wire.dumps(self.job))
+        connection = self.connection
+        # the coordinator keeps its end of the pipe open for the relay (close() is a no-op)
+        self.connection = None
+
+        def to_grader() -> None:
+            try:
+                while True:
+                    connection.send_bytes(stream.recv_bytes())
+            except (EOFError, OSError):
+                pass
+            connection.close()
+
+        def to_submission() -> None:
+            try:
+                while True:
+                    stream.send_bytes(connection.recv_bytes())
+            except (EOFError, OSError, ValueError):
+                pass
+            stream.close()
+
+        threading.Thread(target=to_grader, daemon=True).start()
+        threading.Thread(target=to_submission, daemon=True).start()
+
+    def is_alive(self) -> bool:
+        return self.popen is not None and self.popen.poll() is None
+
+    def kill(self) -> None:
+        if self.popen is not None:
+            self.popen.kill()
+
+    def join(self, timeout: float | None = None) -> None:
+        if self.popen is not None:
+            try:
+                self.popen.wait(timeout)
+            except subprocess.TimeoutExpired:
+                return
+            for stream in (self.popen.stdin, self.popen.stdout):
+                try:
+                    stream.close()
+                except (OSError, ValueError):
+                    pass
+
+
 def _submissions(folder: Path) -> list[tuple[str, Path]]:
     found = []
     for student in sorted(path for path in Path(folder).iterdir() if path.is_dir()):
@@ -502,7 +570,7 @@ class _Progress:
 
 def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
           time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
-          quiet: bool = False, workroot: Path | None = None) -> Gradebook:
+          quiet: bool = False, workroot: Path | None = None, isolation: str = "fork") -> Gradebook:
     """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring).
 
     Parameters
@@ -520,16 +588,23 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         No progress bar.
     workroot : folder, optional
         Where the temporary folders of the submissions are made (default: the system's).
+    isolation : {"fork", "subprocess"}
+        How a submission's process starts: forked from the preloaded server (fast; a
+        fresh interpreter where the OS cannot fork), or as the command
+        :data:`course.submission.COMMAND` talking over its stdin and stdout, which a
+        sandbox can wrap (about 1–2 s more per notebook: the imports).
     """
     if time_limit <= 0 or function_time_limit <= 0:
         raise ValueError("the time limits must be positive numbers of seconds")
+    if isolation not in ("fork", "subprocess"):
+        raise ValueError(f"isolation must be 'fork' or 'subprocess', not {isolation!r}")
     submissions, out = Path(submissions), Path(out)
     if not submissions.is_dir():
         raise ValueError(f"the submissions folder {submissions} does not exist")
     work = _submissions(submissions)
     jobs = jobs or os.cpu_count() or 1
     context = submission.process_context()
-    limits = {"time": time_limit, "function": function_time_limit}
+    limits = {"time": time_limit, "function": function_time_limit, "isolation": isolation}
     book = Gradebook(submissions=len(work))
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
@@ -700,6 +775,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f"seconds a notebook's cells may run (default {TIME_LIMIT:g})")
     parser.add_argument("--function-time-limit", type=float, default=FUNCTION_TIME_LIMIT,
                         help=f"seconds per call of a student's function (default {FUNCTION_TIME_LIMIT:g})")
+    parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
+                        help="start each submission's process forked from a preloaded server (default), "
+                             "or as `python -m course.submission` over stdin/stdout (for a sandbox to wrap)")
     parser.add_argument("--docker", action="store_true",
                         help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
@@ -717,7 +795,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=args.jobs,
                      time_limit=args.time_limit, function_time_limit=args.function_time_limit,
-                     quiet=args.quiet)
+                     quiet=args.quiet, isolation=args.isolation)
     except ValueError as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

@@ -19,6 +19,8 @@ from __future__ import annotations
 import io
 import multiprocessing
 import os
+import queue
+import struct
 import signal
 import sys
 import threading
@@ -29,8 +31,8 @@ from typing import Any
 from course import wire
 from course.points import check_call
 
-__all__ = ["OUTPUT_LIMIT", "PRELOAD", "process_context", "start", "without_check", "run_submission",
-           "submission_main"]
+__all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
+           "run_submission", "submission_main", "StreamChannel", "main"]
 
 #: Characters of a submission's printed output kept in its own process (its size is
 #: reported to the grader; the text never leaves the process).
@@ -38,6 +40,11 @@ OUTPUT_LIMIT = 10_000
 
 #: The module the grading server imports once, before forking a process per submission.
 PRELOAD = ["course._grading_server"]
+
+#: A submission's process as a command of its own (``--isolation subprocess`` of
+#: course.grade): the job and every message travel over its stdin and stdout, so a
+#: sandbox (bubblewrap, a container) can wrap exactly this command.
+COMMAND = [sys.executable, "-m", "course.submission"]
 
 
 def process_context() -> multiprocessing.context.BaseContext:
@@ -218,3 +225,81 @@ def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: 
         run_submission(channel, cells, captures, at_end, workdir, time_limit)
     finally:
         os._exit(0)
+
+
+class StreamChannel:
+    """Messages over two byte streams (a process's stdin and stdout): length, then bytes.
+
+    It has the three methods the grader uses on a multiprocessing connection
+    (``send_bytes``, ``recv_bytes``, ``poll``); a reader thread makes ``poll`` work with
+    pipes on every OS.
+    """
+
+    _FRAME = struct.Struct(">I")
+
+    def __init__(self, reading: Any, writing: Any) -> None:
+        self._writing = writing
+        self._lock = threading.Lock()
+        self._frames: queue.Queue = queue.Queue()
+        self._pending: list = []
+        self._reader = threading.Thread(target=self._read, args=(reading,), daemon=True)
+        self._reader.start()
+
+    def _read(self, reading: Any) -> None:
+        try:
+            while True:
+                header = reading.read(self._FRAME.size)
+                if len(header) < self._FRAME.size:
+                    break
+                (size,) = self._FRAME.unpack(header)
+                data = reading.read(size)
+                if len(data) < size:
+                    break
+                self._frames.put(data)
+        except (OSError, ValueError):
+            pass
+        self._frames.put(None)
+
+    def send_bytes(self, data: bytes) -> None:
+        with self._lock:
+            self._writing.write(self._FRAME.pack(len(data)) + data)
+            self._writing.flush()
+
+    def poll(self, timeout: float = 0.0) -> bool:
+        if self._pending:
+            return True
+        try:
+            self._pending.append(self._frames.get(timeout=max(timeout, 0.0)))
+        except queue.Empty:
+            return False
+        return True
+
+    def recv_bytes(self) -> bytes:
+        data = self._pending.pop() if self._pending else self._frames.get()
+        if data is None:
+            self._pending.append(None)  # stays at its end
+            raise EOFError
+        return data
+
+    def close(self) -> None:
+        try:
+            self._writing.close()
+        except OSError:
+            pass
+
+
+def main() -> None:
+    """``python -m course.submission``: read one job from stdin, run it, answer over stdout."""
+    # the channel keeps its own copies of stdin and stdout; run_submission then points
+    # the standard streams at the null device, so nothing the notebook prints reaches them
+    reading = os.fdopen(os.dup(0), "rb", buffering=0)
+    writing = os.fdopen(os.dup(1), "wb")
+    channel = StreamChannel(reading, writing)
+    job = wire.loads(channel.recv_bytes())
+    captures = {int(index): [tuple(item) for item in items] for index, items in job["captures"].items()}
+    at_end = [tuple(item) for item in job["at_end"]]
+    submission_main(channel, job["cells"], captures, at_end, job["workdir"], float(job["time_limit"]))
+
+
+if __name__ == "__main__":
+    main()

@@ -408,3 +408,22 @@ def test_solutions_are_released_on_their_date(tmp_path, monkeypatch):
     assert not (tmp_path / "before" / "notebooks" / "exercises" / "solutions").exists()
     released = sorted(path.name for path in (tmp_path / "after" / "notebooks" / "exercises" / "solutions").iterdir())
     assert released == ["01_point_onto_plane.ipynb"]
+
+
+def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, autograder_dir):
+    """--isolation subprocess: `python -m course.submission` over stdin/stdout (what a sandbox wraps)."""
+    everyone = _class(tmp_path / "class")
+    submissions = tmp_path / "some"
+    for student, name in [("solutions", "01_point_onto_plane"), ("exits", "03_perspective"),
+                          ("endless_function", "01_point_onto_plane"), ("cheater", "01_point_onto_plane")]:
+        (submissions / student).mkdir(parents=True)
+        shutil.copy(everyone / student / f"{name}.ipynb", submissions / student)
+    out = tmp_path / "out"
+    grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
+                function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, isolation="subprocess")
+    assert _score(out, "solutions", "01_point_onto_plane") == 7
+    assert _score(out, "exits", "03_perspective") == 1 + 1
+    assert _score(out, "endless_function", "01_point_onto_plane") == 7 - 2
+    assert _score(out, "cheater", "01_point_onto_plane") == 0
+    with pytest.raises(ValueError, match="isolation must be"):
+        grade.grade(submissions, out, {}, isolation="sandbox")
