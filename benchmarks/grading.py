@@ -50,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--students", type=int, default=None)
     parser.add_argument("--jobs", type=int, default=None)
+    parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
+                        help="how each submission's process starts (course.grade --isolation)")
     args = parser.parse_args(argv)
     students = args.students or (2 if args.quick else 8)
     jobs = args.jobs or os.cpu_count() or 1
@@ -74,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
                 nbformat.write(notebook, folder / path.name)
         autograders = grade.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
-        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True)
+        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
+                           isolation=args.isolation)
         timings = book.timings
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
@@ -87,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     starts = [start for _, _, start, _ in timings]
     answered = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 0]
     blank = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 1]
-    print(f"graded {book.submissions} notebooks on {jobs} processes in {book.seconds:.1f} s: "
+    print(f"graded {book.submissions} notebooks ({args.isolation}) on {jobs} processes in {book.seconds:.1f} s: "
           f"{per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
     print(f"per notebook (medians): process start {statistics.median(starts) * 1000:.0f} ms; work "
           f"(cells run, answers judged) {statistics.median(answered):.2f} s answered, "

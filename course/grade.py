@@ -592,7 +592,7 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         How a submission's process starts: forked from the preloaded server (fast; a
         fresh interpreter where the OS cannot fork), or as the command
         :data:`course.submission.COMMAND` talking over its stdin and stdout, which a
-        sandbox can wrap (about 1–2 s more per notebook: the imports).
+        sandbox can wrap (it imports and derives afresh: about 5 s more per notebook).
     """
     if time_limit <= 0 or function_time_limit <= 0:
         raise ValueError("the time limits must be positive numbers of seconds")
