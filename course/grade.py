@@ -54,6 +54,8 @@ Submissions are graded ``--jobs`` at a time (default: the number of cores). On
 POSIX systems every process is forked from one server process that has already
 imported NumPy, SymPy and the course (a fresh, empty process for each
 submission that starts in milliseconds); elsewhere each is a new interpreter.
+``--isolation subprocess`` starts each as the command ``python -m course.submission``
+instead, talking over its stdin and stdout only: the process a sandbox wraps.
 ``--docker`` grades with otter-grader's ``otter grade`` in Docker containers
 (one per submission, the course's autograder zips), which is how a course scales
 past one machine; it needs a running Docker daemon and says so when there is none.
