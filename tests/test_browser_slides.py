@@ -97,7 +97,7 @@ _NOT_YET_SPLIT = {"06_when_the_textbook_formula_fails", "07_ray_tracing_the_lect
      if path.stem in _NOT_YET_SPLIT else path for path in _lecture_notebooks()],
     ids=lambda path: path.stem)
 def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F811
-    base, token = lab_server
+    base, token, _served = lab_server
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     committed = notebook.read_bytes()
     context = browser.new_context(viewport=SCREEN)
