@@ -22,7 +22,7 @@ lab: setup
 # The browser test (tests/test_browser.py) drives Debian's Chromium: installed when run
 # as root; otherwise optional (the test then skips outside CI, with the install command).
 test:
-	OPTIONAL_OS_PACKAGES=chromium bash scripts/setup.sh
+	EXTRAS=$${EXTRAS:-test,grading} OPTIONAL_OS_PACKAGES=chromium bash scripts/setup.sh
 	$(VENV)/bin/python -m course test
 
 benchmark:
