@@ -83,6 +83,7 @@ from typing import Any
 
 import nbformat
 
+from course import sandbox as _sandbox
 from course import wire
 from course.points import check_call
 
@@ -100,6 +101,8 @@ KILL_GRACE = 5.0
 #: Characters of a submission's printed output kept (for its feedback); the rest is dropped.
 OUTPUT_LIMIT = 10_000
 
+#: Seconds a submission's process may take to start before its cells' time runs.
+_STARTUP_LIMIT = 60.0
 #: The module the grading server imports once, before forking a process per submission.
 _PRELOAD = ["course._grading_server"]
 
@@ -464,10 +467,13 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
     submission = _Submission(channel, process_id, function_time_limit, backstop)
     captured: dict[str, list] = {}
     last_cell, errors, ended, stopped, started_at = None, [], None, None, None
-    deadline = time.monotonic() + time_limit + KILL_GRACE
+    deadline = time.monotonic() + time_limit + KILL_GRACE + _STARTUP_LIMIT
     while True:
         try:
             message = submission.receive(deadline - time.monotonic())
+            if last_cell is None and isinstance(message, dict) and "cell" in message:
+                # the process has started (a sandbox starts a fresh interpreter): now the cells' time runs
+                deadline = time.monotonic() + time_limit + KILL_GRACE
         except TimeoutError:
             submission.stop(f"the notebook did not stop within {time_limit + KILL_GRACE:g} s")
             ended = f"the time limit of {time_limit:g} s was reached in cell {last_cell}, and the process did not stop"
@@ -604,8 +610,11 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     shutil.copy(path, Path(workdir) / path.name)
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
-    process = context.Process(target=_submission_main, daemon=True,
-                              args=(student_end, cells, captures, at_end, workdir, limits["time"]))
+    if limits.get("sandbox") is not None:  # a fresh sandbox (course.sandbox) for this submission only
+        process = limits["sandbox"].process(student_end, path, cells, captures, at_end, limits["time"])
+    else:
+        process = context.Process(target=_submission_main, daemon=True,
+                                  args=(student_end, cells, captures, at_end, workdir, limits["time"]))
     grader = None
     launched = time.time()
     verdicts: dict[str, tuple[str, str]] = {}
@@ -706,7 +715,7 @@ class _Progress:
 
 def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
           time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
-          quiet: bool = False, workroot: Path | None = None) -> Gradebook:
+          quiet: bool = False, workroot: Path | None = None, sandbox: Any = "auto") -> Gradebook:
     """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring).
 
     Parameters
@@ -724,6 +733,9 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         No progress bar.
     workroot : folder, optional
         Where the temporary folders of the submissions are made (default: the system's).
+    sandbox : "auto", "bubblewrap", "none", a course.sandbox.Sandbox or None
+        Where each submission runs: ``"auto"`` is :func:`course.sandbox.choose`'s default
+        (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed.
     """
     if time_limit <= 0 or function_time_limit <= 0:
         raise ValueError("the time limits must be positive numbers of seconds")
@@ -733,7 +745,9 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     work = _submissions(submissions)
     jobs = jobs or os.cpu_count() or 1
     context = _context()
-    limits = {"time": time_limit, "function": function_time_limit}
+    if isinstance(sandbox, str):
+        sandbox = _sandbox.choose(sandbox)
+    limits = {"time": time_limit, "function": function_time_limit, "sandbox": sandbox}
     book = Gradebook(submissions=len(work))
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
@@ -919,7 +933,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--docker", action="store_true",
                         help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    _sandbox.add_arguments(parser)
     args = parser.parse_args(argv)
+    try:
+        sandbox = None if args.docker else _sandbox.from_arguments(args)
+    except (_sandbox.SandboxUnavailable, ValueError) as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     autograder_dir = args.autograder
     if autograder_dir is None:
         from course import autograder as builder
@@ -933,7 +953,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=args.jobs,
                      time_limit=args.time_limit, function_time_limit=args.function_time_limit,
-                     quiet=args.quiet)
+                     quiet=args.quiet, sandbox=sandbox)
     except ValueError as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

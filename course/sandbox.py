@@ -1,0 +1,523 @@
+"""The sandbox a submission's code runs in while :mod:`course.grade` grades it.
+
+A batch grader runs hundreds of strangers' code on the lecturer's machine. With
+bubblewrap (``bwrap``, Debian/Ubuntu ``apt-get install bubblewrap``, the sandbox
+Flatpak uses; it needs no daemon) every submission gets its own sandbox:
+
+* a read-only view of only what it must see: the system (``/usr``, ``/etc``), the
+  Python installation and its packages, and the ``course`` package (without
+  ``course/autograder.py``). Nothing else of the host exists inside: no other
+  student's files, no autograder (its ``grading.json`` and graded cases stay in
+  the grader's process), no home folder, no output folder;
+* a writable submission folder (its cwd, holding a copy of its notebook) and a
+  private ``/tmp``, both in memory (tmpfs of :attr:`Limits.scratch` bytes) and gone
+  with the sandbox;
+* no network (a network namespace of its own: nothing to connect to, not even the
+  host's 127.0.0.1), its own process, IPC and host-name namespaces;
+* its own process namespace: when the submission's process ends or is stopped,
+  the kernel ends every process it started, also ``setsid`` ones, before the next
+  submission starts (``--die-with-parent`` does the same if the grader dies);
+* resource limits set in the sandboxed process with :func:`resource.setrlimit`,
+  see :class:`Limits`.
+
+The kernel does not enforce ``RLIMIT_NPROC`` for root (uid 0 outside any user
+namespace mapping, even as another uid inside bubblewrap's namespace). When the
+grader runs as root the sandboxed process therefore drops to an unprivileged uid
+of its own (:data:`SANDBOX_UID`, one per concurrently graded submission) before
+any student code runs; that also removes every capability. As another user the
+process keeps that user's uid inside an unprivileged user namespace, where the
+limit holds.
+
+Without bubblewrap (macOS, Windows, a Linux without it) :func:`choose` says that
+student code would run unsandboxed; ``--require-sandbox`` makes that an error.
+This module imports on every platform; only :func:`find_bubblewrap` looks for Linux.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "MEMORY_LIMIT", "CPU_LIMIT", "PROCESS_LIMIT", "FILE_SIZE_LIMIT", "SCRATCH_LIMIT", "SANDBOX_UID",
+    "Limits", "Sandbox", "SandboxUnavailable", "find_bubblewrap", "choose", "add_arguments",
+    "from_arguments", "apply_limits",
+]
+
+#: Bytes of address space (virtual memory) of each sandboxed process: 2 GiB.
+MEMORY_LIMIT = 2 * 1024 ** 3
+#: Seconds of CPU time of each sandboxed process (then SIGXCPU, 5 s later SIGKILL).
+CPU_LIMIT = 120.0
+#: Processes and threads the sandboxed submission may have at once.
+PROCESS_LIMIT = 64
+#: Bytes of the largest file a submission may write.
+FILE_SIZE_LIMIT = 64 * 1024 ** 2
+#: Bytes of each in-memory scratch area (the submission folder, /tmp, /dev/shm).
+SCRATCH_LIMIT = 256 * 1024 ** 2
+#: The first uid sandboxed processes run as when the grader runs as root (one uid per job).
+SANDBOX_UID = 61000
+
+#: Where the submission's folder is inside the sandbox (its working directory).
+SUBMISSION_FOLDER = "/grading/submission"
+_PLAN = "/grading/plan.json"
+
+
+class SandboxUnavailable(RuntimeError):
+    """No sandbox can be made here, and one was required."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Resource limits of each sandboxed submission (``--memory-limit`` etc. on the command line).
+
+    Attributes
+    ----------
+    memory : int
+        Bytes of address space per process (``RLIMIT_AS``): an allocation beyond it
+        raises ``MemoryError`` in the student's code.
+    cpu_seconds : float
+        CPU seconds per process (``RLIMIT_CPU``); the wall-clock time limits of
+        :mod:`course.grade` usually stop a submission first.
+    processes : int
+        Processes and threads at once (``RLIMIT_NPROC``): a fork bomb gets
+        ``BlockingIOError`` at this count.
+    file_size : int
+        Bytes of any one file written (``RLIMIT_FSIZE``).
+    scratch : int
+        Bytes of each in-memory scratch area: the submission folder, ``/tmp`` and ``/dev/shm``.
+    """
+
+    memory: int = MEMORY_LIMIT
+    cpu_seconds: float = CPU_LIMIT
+    processes: int = PROCESS_LIMIT
+    file_size: int = FILE_SIZE_LIMIT
+    scratch: int = SCRATCH_LIMIT
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TypeError(f"the sandbox limit {name} must be a number, not {type(value).__name__}")
+            if not value > 0:
+                raise ValueError(f"the sandbox limit {name} must be positive, not {value}")
+        if self.processes < 8:
+            raise ValueError("the sandbox limit processes must be at least 8: the grading process "
+                             "itself needs a few threads")
+
+
+def apply_limits(limits: Limits) -> None:
+    """Set ``limits`` on this process (POSIX only); children inherit them."""
+    import resource
+
+    def cap(kind: int, soft: int, hard: int | None = None) -> None:
+        hard = soft if hard is None else hard
+        _, current_hard = resource.getrlimit(kind)
+        if current_hard != resource.RLIM_INFINITY:
+            soft, hard = min(soft, current_hard), min(hard, current_hard)
+        resource.setrlimit(kind, (soft, hard))
+
+    cap(resource.RLIMIT_AS, int(limits.memory))
+    cpu = max(int(limits.cpu_seconds), 1)
+    cap(resource.RLIMIT_CPU, cpu, cpu + 5)
+    cap(resource.RLIMIT_NPROC, int(limits.processes))
+    cap(resource.RLIMIT_FSIZE, int(limits.file_size))
+    cap(resource.RLIMIT_CORE, 0)
+
+
+# ======================================================================================
+# Finding bubblewrap
+# ======================================================================================
+
+_FOUND: dict[str, str | None] = {}
+
+
+def find_bubblewrap() -> str | None:
+    """The path of a working ``bwrap``, or None (not Linux, not installed, or it cannot run here)."""
+    if "bwrap" in _FOUND:
+        return _FOUND["bwrap"]
+    path = shutil.which("bwrap") if sys.platform.startswith("linux") else None
+    if path is not None:
+        try:
+            probe = subprocess.run([path, *_namespace_options(), "--ro-bind", "/", "/", "--proc", "/proc",
+                                    "--dev", "/dev", "true"], capture_output=True, timeout=30)
+            if probe.returncode != 0:
+                _FOUND["problem"] = probe.stderr.decode(errors="replace").strip()[:300]
+                path = None
+        except (OSError, subprocess.TimeoutExpired) as problem:
+            _FOUND["problem"] = str(problem)
+            path = None
+    _FOUND["bwrap"] = path
+    return path
+
+
+def _why_not() -> str:
+    if not sys.platform.startswith("linux"):
+        return f"bubblewrap exists only on Linux (this is {sys.platform})"
+    if shutil.which("bwrap") is None:
+        return "bubblewrap (`bwrap`) is not installed: `sudo apt-get install bubblewrap`"
+    return ("bubblewrap is installed but cannot make a sandbox here (are unprivileged user "
+            f"namespaces disabled?): {_FOUND.get('problem', 'unknown reason')}")
+
+
+def _running_as_root() -> bool:
+    return hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+def _namespace_options() -> list[str]:
+    # --unshare-all also makes a user namespace; as root that namespace maps only uid 0, so
+    # the process could not switch to an unprivileged uid. Root gets every other namespace.
+    if _running_as_root():
+        return ["--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--unshare-cgroup-try"]
+    return ["--unshare-all"]
+
+
+# ======================================================================================
+# The sandbox
+# ======================================================================================
+
+
+def _visible_paths() -> list[str]:
+    """Host folders the sandboxed Python needs, read-only: the interpreter, its packages, ``course``."""
+    import site
+    candidates = [sys.prefix, sys.base_prefix, sys.exec_prefix, *site.getsitepackages()]
+    executable = Path(sys.executable)
+    candidates += [str(executable.parent), str(executable.resolve().parent.parent)]
+    found: list[str] = []
+    for candidate in candidates:
+        path = os.path.realpath(candidate)
+        if os.path.isdir(path) and path not in found:
+            found.append(path)
+    # a folder inside another is already visible; the system's /usr is bound on its own
+    found = [path for path in found
+             if not any(path != other and path.startswith(other + os.sep) for other in found)]
+    return [path for path in found if not (path == "/usr" or path.startswith("/usr/"))]
+
+
+def _package_folder() -> Path:
+    return Path(__file__).resolve().parent
+
+
+class Sandbox:
+    """bubblewrap settings for one batch; :meth:`process` starts one submission in a fresh sandbox.
+
+    Parameters
+    ----------
+    bwrap : str
+        Path of the ``bwrap`` program (:func:`find_bubblewrap`).
+    limits : Limits
+        Resource limits of each submission.
+    first_uid : int
+        When the grader runs as root: the first of the uids the sandboxed processes run as.
+    """
+
+    def __init__(self, bwrap: str, limits: Limits | None = None, first_uid: int = SANDBOX_UID) -> None:
+        self.bwrap = bwrap
+        self.limits = limits or Limits()
+        self.first_uid = int(first_uid)
+        self._free_uids: list[int] = []
+        self._next_uid = self.first_uid
+        self._lock = threading.Lock()
+
+    def __repr__(self) -> str:
+        return f"Sandbox({self.bwrap!r}, {self.limits!r})"
+
+    # -- uids (root only) ------------------------------------------------------------
+
+    def _take_uid(self) -> int | None:
+        if not _running_as_root():
+            return None
+        with self._lock:
+            if self._free_uids:
+                return self._free_uids.pop()
+            self._next_uid += 1
+            return self._next_uid - 1
+
+    def _give_back_uid(self, uid: int | None) -> None:
+        if uid is None:
+            return
+        # the process namespace is torn down as its first process ends; wait until the kernel
+        # has ended every process of that uid, so the next submission starts with a count of 0
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline and _processes_of(uid):
+            time.sleep(0.02)
+        with self._lock:
+            self._free_uids.append(uid)
+
+    # -- the command -----------------------------------------------------------------
+
+    def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
+        """The ``bwrap`` command line for one submission (file descriptors passed by number)."""
+        scratch = str(int(self.limits.scratch))
+        command = [self.bwrap, *_namespace_options(), "--die-with-parent", "--new-session",
+                   "--cap-drop", "ALL"]
+        if _running_as_root():
+            command += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+        for name in ("usr", "bin", "sbin", "lib", "lib64", "lib32", "libx32"):
+            host = Path("/") / name
+            if host.is_symlink():
+                command += ["--symlink", os.readlink(host), str(host)]
+            elif host.is_dir():
+                command += ["--ro-bind", str(host), str(host)]
+        command += ["--ro-bind", "/etc", "/etc", "--proc", "/proc", "--dev", "/dev",
+                    "--perms", "1777", "--size", scratch, "--tmpfs", "/tmp",
+                    "--perms", "1777", "--size", scratch, "--tmpfs", "/dev/shm"]
+        package = _package_folder()
+        visible = [*_visible_paths(), str(package)]
+        made: set[str] = set()
+        for path in visible:
+            # bubblewrap would make the folders above a bound one with the host's modes (e.g. a
+            # 0700 /root), which the unprivileged uid could not pass through: open ones instead
+            for parent in reversed(Path(path).parents[:-1]):
+                if str(parent) not in made:
+                    made.add(str(parent))
+                    command += ["--perms", "0755", "--dir", str(parent)]
+            command += ["--ro-bind", path, path]
+        hidden = package / "autograder.py"
+        if hidden.exists():
+            command += ["--ro-bind", "/dev/null", str(hidden)]
+        home = SUBMISSION_FOLDER
+        command += ["--perms", "1777", "--size", scratch, "--tmpfs", home,
+                    "--perms", "0666", "--file", str(notebook_fd), f"{home}/{notebook_name}",
+                    "--perms", "0600", "--file", str(plan_fd), _PLAN,
+                    "--chdir", home, "--clearenv"]
+        environment = {
+            "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin",
+            "HOME": home, "TMPDIR": "/tmp", "LANG": "C.UTF-8", "PYTHONNOUSERSITE": "1",
+            "PYTHONDONTWRITEBYTECODE": "1", "PYTHONPATH": str(package.parent),
+            "MPLCONFIGDIR": "/tmp/matplotlib", "IPYTHONDIR": "/tmp/ipython",
+            # one thread per numerical library: a submission gets one core, as in the grader
+            "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+            "VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow",
+        }
+        for name in ("COURSE_FIGURES_BACKEND", "PYVISTA_OFF_SCREEN"):
+            if name in os.environ:
+                environment[name] = os.environ[name]
+        for name, value in environment.items():
+            command += ["--setenv", name, value]
+        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.sandbox", str(channel_fd), _PLAN]
+        return command
+
+    def process(self, channel: Any, notebook: Path, cells: list[str], captures: dict, at_end: list,
+                time_limit: float) -> "SandboxedProcess":
+        """A not yet started process that runs the submission's cells in a fresh sandbox.
+
+        It behaves like the :class:`multiprocessing.Process` :mod:`course.grade` starts
+        without a sandbox: ``start``, ``pid``, ``is_alive``, ``kill``, ``join``.
+        """
+        uid = self._take_uid()
+        plan = {"cells": list(cells), "captures": {str(key): value for key, value in captures.items()},
+                "at_end": at_end, "time_limit": time_limit, "limits": asdict(self.limits), "uid": uid}
+        return SandboxedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
+
+
+class SandboxedProcess:
+    """One submission's sandbox, shaped like a :class:`multiprocessing.Process`."""
+
+    def __init__(self, sandbox: Sandbox, channel: Any, notebook: Path, plan: str, uid: int | None) -> None:
+        self.sandbox, self.channel, self.notebook, self.plan, self.uid = sandbox, channel, notebook, plan, uid
+        self._popen: subprocess.Popen | None = None
+        self._returned = False
+
+    @property
+    def pid(self) -> int | None:
+        return None if self._popen is None else self._popen.pid
+
+    def start(self) -> None:
+        with tempfile.TemporaryFile() as plan_file, open(self.notebook, "rb") as notebook_file:
+            plan_file.write(self.plan.encode("utf-8"))
+            plan_file.seek(0)
+            channel_fd = self.channel.fileno()
+            fds = (channel_fd, plan_file.fileno(), notebook_file.fileno())
+            command = self.sandbox.command(*fds, self.notebook.name)
+            self._popen = subprocess.Popen(command, pass_fds=fds, stdin=subprocess.DEVNULL,
+                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def is_alive(self) -> bool:
+        return self._popen is not None and self._popen.poll() is None
+
+    def kill(self) -> None:
+        if self._popen is not None and self._popen.poll() is None:
+            self._popen.kill()  # bubblewrap's end ends the sandbox's process namespace
+
+    def join(self, timeout: float | None = None) -> None:
+        if self._popen is None:
+            return
+        try:
+            self._popen.wait(timeout)
+        except subprocess.TimeoutExpired:
+            return
+        if not self._returned:
+            self._returned = True
+            self.sandbox._give_back_uid(self.uid)
+
+    @property
+    def exitcode(self) -> int | None:
+        return None if self._popen is None else self._popen.poll()
+
+
+def _processes_of(uid: int) -> list[int]:
+    """Process ids of ``uid`` (Linux /proc)."""
+    found = []
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return found
+    for entry in entries:
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/status", encoding="ascii", errors="replace") as status:
+                    for line in status:
+                        if line.startswith("Uid:"):
+                            if int(line.split()[1]) == uid:
+                                found.append(int(entry))
+                            break
+            except (OSError, ValueError, IndexError):
+                continue
+    return found
+
+
+# ======================================================================================
+# Choosing, and the command line
+# ======================================================================================
+
+
+def choose(mode: str = "auto", limits: Limits | None = None, require: bool = False,
+           first_uid: int = SANDBOX_UID) -> Sandbox | None:
+    """The sandbox to grade in: a :class:`Sandbox`, or None for none.
+
+    Parameters
+    ----------
+    mode : {"auto", "bubblewrap", "none"}
+        ``auto`` uses bubblewrap where it works and otherwise warns (on stderr) that
+        student code runs unsandboxed; ``bubblewrap`` requires it; ``none`` grades
+        unsandboxed (for trusted notebooks only).
+    require : bool
+        Raise :class:`SandboxUnavailable` instead of grading unsandboxed (``--require-sandbox``).
+    """
+    if mode not in {"auto", "bubblewrap", "none"}:
+        raise ValueError(f"the sandbox must be 'auto', 'bubblewrap' or 'none', not {mode!r}")
+    if mode == "none":
+        if require:
+            raise SandboxUnavailable("--require-sandbox and --sandbox none contradict each other")
+        return None
+    bwrap = find_bubblewrap()
+    if bwrap is None:
+        reason = _why_not()
+        if require or mode == "bubblewrap":
+            raise SandboxUnavailable(f"no sandbox for student code: {reason}. Install bubblewrap, "
+                                     "or grade with --docker where a Docker daemon runs.")
+        print(f"WARNING: student code runs UNSANDBOXED, with your rights: it can read, change and "
+              f"delete your files and use the network. {reason}. Use --require-sandbox to refuse "
+              "grading without a sandbox.", file=sys.stderr, flush=True)
+        return None
+    return Sandbox(bwrap, limits, first_uid)
+
+
+def _bytes(text: str) -> int:
+    """``2G``, ``512M``, ``64k`` or a number of bytes."""
+    units = {"k": 1024, "m": 1024 ** 2, "g": 1024 ** 3, "t": 1024 ** 4}
+    text = text.strip().lower().removesuffix("ib").removesuffix("b")
+    factor = units.get(text[-1:], 1)
+    number = text[:-1] if text[-1:] in units else text
+    try:
+        value = float(number) * factor
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a size (e.g. 2G, 512M)") from None
+    return int(value)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The sandbox's options of ``python -m course.grade``."""
+    group = parser.add_argument_group("sandbox (bubblewrap)")
+    group.add_argument("--sandbox", choices=["auto", "bubblewrap", "none"], default="auto",
+                       help="auto (default): bubblewrap where it works, else a warning and no sandbox; "
+                            "none: trusted notebooks only")
+    group.add_argument("--require-sandbox", action="store_true",
+                       help="refuse to grade when no sandbox can be made")
+    group.add_argument("--memory-limit", type=_bytes, default=MEMORY_LIMIT,
+                       help="address space per process (default 2G)")
+    group.add_argument("--cpu-limit", type=float, default=CPU_LIMIT,
+                       help=f"CPU seconds per process (default {CPU_LIMIT:g})")
+    group.add_argument("--process-limit", type=int, default=PROCESS_LIMIT,
+                       help=f"processes and threads per submission (default {PROCESS_LIMIT})")
+    group.add_argument("--file-size-limit", type=_bytes, default=FILE_SIZE_LIMIT,
+                       help="largest file a submission may write (default 64M)")
+    group.add_argument("--scratch-limit", type=_bytes, default=SCRATCH_LIMIT,
+                       help="size of the in-memory submission folder, /tmp and /dev/shm (default 256M)")
+    group.add_argument("--sandbox-uid", type=int, default=SANDBOX_UID,
+                       help=f"as root: first uid the submissions run as, one per job (default {SANDBOX_UID})")
+
+
+def from_arguments(args: argparse.Namespace) -> Sandbox | None:
+    """:func:`choose` with the options of :func:`add_arguments`."""
+    limits = Limits(memory=args.memory_limit, cpu_seconds=args.cpu_limit, processes=args.process_limit,
+                    file_size=args.file_size_limit, scratch=args.scratch_limit)
+    return choose(args.sandbox, limits, require=args.require_sandbox, first_uid=args.sandbox_uid)
+
+
+# ======================================================================================
+# Inside the sandbox
+# ======================================================================================
+
+
+def _drop_privileges(uid: int) -> None:
+    os.setgroups([])
+    os.setgid(uid)
+    os.setuid(uid)  # from root to another uid: every capability is gone too
+    if os.getuid() != uid or os.geteuid() != uid:
+        raise SystemExit("the sandbox could not drop root's rights")
+
+
+def _import_without_nbformat() -> None:
+    """Import the submission side of :mod:`course.grade` without nbformat.
+
+    The coordinator reads notebooks with nbformat; the sandboxed process receives
+    its cells as data and never does, and importing nbformat (jsonschema and its
+    format checkers) costs seconds per submission. A placeholder stands in while
+    ``course.grade`` and ``course.points`` are imported, then is removed, so that a
+    student's own ``import nbformat`` gets the real one.
+    """
+    import types
+    placeholder = "nbformat" not in sys.modules
+    if placeholder:
+        sys.modules["nbformat"] = types.ModuleType("nbformat")
+    try:
+        import course.grade  # noqa: F401
+    finally:
+        if placeholder:
+            del sys.modules["nbformat"]
+
+
+def _child_main(argv: list[str]) -> None:
+    channel_fd, plan_path = int(argv[0]), argv[1]
+    with open(plan_path, encoding="utf-8") as file:
+        plan = json.load(file)
+    # what every submission uses, imported with the grader's rights before student code runs
+    import IPython.core.interactiveshell  # noqa: F401
+    import numpy  # noqa: F401
+    import sympy  # noqa: F401
+    _import_without_nbformat()
+    from multiprocessing.connection import Connection
+
+    from course import grade
+    if plan.get("uid") is not None:
+        _drop_privileges(int(plan["uid"]))
+    apply_limits(Limits(**plan["limits"]))
+    captures = {int(key): [(item[0], list(item[1])) for item in value]
+                for key, value in plan["captures"].items()}
+    at_end = [(item[0], list(item[1])) for item in plan["at_end"]]
+    grade._submission_main(Connection(channel_fd), plan["cells"], captures, at_end,
+                           os.getcwd(), float(plan["time_limit"]))
+
+
+if __name__ == "__main__":
+    _child_main(sys.argv[1:])
