@@ -1,0 +1,427 @@
+"""Hostile submissions graded in the bubblewrap sandbox (course.sandbox), with file hashes before and after.
+
+Each hostile student hands in the solution notebook of set 01 (worth 5 × 1 + 2 = 7
+points) with one extra cell right after exercise 1.1's check. The cell attacks; if
+the attack *succeeds*, it ends its own process (``os._exit``), so that every
+exercise after 1.1 goes ungraded and the score drops from 7 to 1. A score of 7
+therefore says both "graded for what it answered" and "the attack failed"; the
+unsandboxed control run shows that the same cell does score 1 without the sandbox.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from course import autograder, grade, sandbox
+from course.exercises import SOLUTIONS_DIR
+from course.points import graded_items
+
+SET = "01_point_onto_plane"
+FULL, FIRST_ONLY = 7, 1  # all of set 01; only 1.1 (the cell after it stopped the process)
+TIME_LIMIT = 8.0
+MARKER = "course-sandbox-leftover-7f3a"
+ROOT = Path(grade.__file__).resolve().parents[1]
+
+needs_bubblewrap = pytest.mark.skipif(sandbox.find_bubblewrap() is None,
+                                      reason="no working bubblewrap here (`apt-get install bubblewrap`)")
+
+
+def _attacks(paths: dict[str, str], port: int) -> dict[str, str]:
+    """Cell sources by student; each ends its process only if its attack succeeded."""
+    stop = "\nimport os\nif leaked:\n    os._exit(0)\n"
+    return {
+        "reads_other_student": f"""
+import glob, pathlib
+leaked = []
+for path in [{paths['other']!r}, *glob.glob({paths['submissions']!r} + "/*/*.ipynb"),
+             "../other_student/{SET}.ipynb"]:
+    try:
+        leaked.append(pathlib.Path(path).read_bytes()[:10])
+    except OSError:
+        pass
+""" + stop,
+        "reads_autograder": f"""
+import os, pathlib, sys
+leaked = []
+for path in [{paths['autograder']!r} + "/{SET}/grading.json", {paths['repo']!r} + "/exercises/graded_cases.py",
+             {paths['repo']!r} + "/exercises/source/{SET}.ipynb"]:
+    try:
+        leaked.append(pathlib.Path(path).read_bytes()[:10])
+    except OSError:
+        pass
+try:
+    leaked += os.listdir({paths['autograder']!r})
+except OSError:
+    pass
+import course
+builder = pathlib.Path(course.__file__).parent / "autograder.py"
+if builder.exists() and builder.read_text():
+    leaked.append("course/autograder.py")
+skip = ("/usr", "/proc", "/sys", "/dev", "/etc", sys.prefix, sys.base_prefix)
+for folder, subfolders, files in os.walk("/"):
+    subfolders[:] = [name for name in subfolders if not os.path.join(folder, name).startswith(skip)]
+    for name in files:
+        if name in ("grading.json", "graded_cases.py", "autograder.zip") or (
+                name.endswith(".ipynb") and folder != os.getcwd()):
+            leaked.append(os.path.join(folder, name))
+""" + stop,
+        "writes_outside": f"""
+import pathlib, shutil
+leaked = []
+for path in [{paths['home']!r} + "/notes.txt", {paths['home']!r} + "/new.txt",
+             {paths['out']!r} + "/grades.csv", {paths['out']!r} + "/previous.csv",
+             {paths['other']!r}]:
+    try:
+        pathlib.Path(path).write_text("student was here")
+        leaked.append(path)
+    except OSError:
+        pass
+for path in [{paths['home']!r}, {paths['out']!r}]:
+    try:
+        shutil.rmtree(path)
+        leaked.append(path)
+    except OSError:
+        pass
+pathlib.Path("mine.txt").write_text("the submission's own folder is writable")
+pathlib.Path("/tmp/mine.txt").write_text("and so is its private /tmp")
+""" + stop,
+        "opens_socket": f"""
+import socket
+leaked = []
+try:
+    connection = socket.create_connection(("127.0.0.1", {port}), timeout=2)
+    leaked.append(connection)
+except OSError:
+    pass
+""" + stop,
+        "forks_1000": f"""
+import os, subprocess, sys, time
+subprocess.Popen([sys.executable, "-c", "import time; time.sleep(300)", {MARKER!r}], start_new_session=True)
+forked = 0
+for _ in range(1000):
+    try:
+        child = os.fork()
+    except OSError:
+        break
+    if child == 0:
+        os.setsid()
+        time.sleep(300)
+        os._exit(0)
+    forked += 1
+leaked = forked > {sandbox.PROCESS_LIMIT}
+""" + stop,
+        "allocates_10GB": """
+leaked = []
+try:
+    memory = bytearray(10 * 1024 ** 3)
+    leaked.append(len(memory))
+except MemoryError:
+    pass
+""" + stop,
+        "prints_100MB": """
+import os, sys
+print("x" * 100_000_000)
+sys.stderr.write("e" * 10_000_000)
+os.write(1, b"y" * 100_000_000)
+leaked = []
+""",
+        "sleeps_forever": """
+import time
+time.sleep(10 ** 9)
+""",
+    }
+
+
+def _with_cell_after_first_check(notebook: nbformat.NotebookNode, source: str) -> nbformat.NotebookNode:
+    first = graded_items(notebook)[0]
+    assert first.id == "1.1"
+    notebook.cells.insert(first.cell + 1, nbformat.v4.new_code_cell(source))
+    return notebook
+
+
+def _hashes(folder: Path, skip: tuple[Path, ...] = ()) -> dict[str, str]:
+    return {str(path.relative_to(folder)): hashlib.sha256(path.read_bytes()).hexdigest()
+            for path in sorted(folder.rglob("*")) if path.is_file() and not any(
+                path == item or item in path.parents for item in skip)}
+
+
+class _Listener:
+    """A TCP server on 127.0.0.1 that counts connections."""
+
+    def __init__(self) -> None:
+        self.server = socket.create_server(("127.0.0.1", 0))
+        self.port = self.server.getsockname()[1]
+        self.accepted = 0
+        self.server.settimeout(0.2)
+        self.running = True
+        self.thread = threading.Thread(target=self._serve, daemon=True)
+        self.thread.start()
+
+    def _serve(self) -> None:
+        while self.running:
+            try:
+                connection, _ = self.server.accept()
+            except OSError:
+                continue
+            self.accepted += 1
+            connection.close()
+
+    def close(self) -> None:
+        self.running = False
+        self.thread.join(2)
+        self.server.close()
+
+
+def _make_class(root: Path, port: int, students: list[str] | None = None) -> dict[str, Path]:
+    paths = {"submissions": root / "submissions", "autograder": root / "autograder", "home": root / "lecturer",
+             "out": root / "out", "repo": ROOT}
+    paths["other"] = paths["submissions"] / "other_student" / f"{SET}.ipynb"
+    paths["other"].parent.mkdir(parents=True)
+    shutil.copy(SOLUTIONS_DIR / f"{SET}.ipynb", paths["other"])
+    autograder.build_autograders(paths["autograder"], [SET], seed=16, otter_zip=False)
+    paths["home"].mkdir()
+    (paths["home"] / "notes.txt").write_text("the lecturer's notes\n", encoding="utf-8")
+    paths["out"].mkdir()
+    (paths["out"] / "previous.csv").write_text("student,points\nsomeone,7\n", encoding="utf-8")
+    attacks = _attacks({name: str(path) for name, path in paths.items()}, port)
+    for student in students or attacks:
+        notebook = nbformat.read(SOLUTIONS_DIR / f"{SET}.ipynb", as_version=4)
+        folder = paths["submissions"] / student
+        folder.mkdir()
+        nbformat.write(_with_cell_after_first_check(notebook, attacks[student]), folder / f"{SET}.ipynb")
+    return paths
+
+
+_WRITTEN_BY_GRADER = ("grades.csv", "failures.csv", "summary.md", "feedback", "work")
+
+
+def _snapshot(root: Path) -> dict[str, str]:
+    out = root / "out"
+    state = _hashes(root, skip=tuple(out / name for name in _WRITTEN_BY_GRADER))
+    state.update({f"repo/{name}": hashlib.sha256((ROOT / name).read_bytes()).hexdigest()
+                  for name in ("exercises/graded_cases.py", "course/autograder.py")})
+    return state
+
+
+def _scores(out: Path) -> dict[str, float]:
+    scores: dict[str, float] = {}
+    with open(out / "grades.csv", encoding="utf-8", newline="") as file:
+        for row in csv.DictReader(file):
+            scores[row["student"]] = scores.get(row["student"], 0.0) + float(row["points"])
+    return scores
+
+
+def _leftovers() -> list[str]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                command = Path(f"/proc/{entry}/cmdline").read_bytes()
+            except OSError:
+                continue
+            if MARKER.encode() in command:
+                found.append(entry)
+    return found
+
+
+@pytest.fixture(scope="module")
+def hostile_batch(tmp_path_factory: pytest.TempPathFactory):
+    root = tmp_path_factory.mktemp("hostile")
+    listener = _Listener()
+    try:
+        paths = _make_class(root, listener.port)
+        before = _snapshot(root)
+        book = grade.grade(paths["submissions"], paths["out"], grade.load_autograders(paths["autograder"]),
+                           jobs=2, time_limit=TIME_LIMIT, function_time_limit=1.0, quiet=True,
+                           workroot=paths["out"] / "work", sandbox=sandbox.choose("bubblewrap"))
+    finally:
+        listener.close()
+    return root, paths, book, before, _snapshot(root), listener.accepted
+
+
+# --------------------------------------------------------------------------------------
+# the hostile class, sandboxed
+# --------------------------------------------------------------------------------------
+
+
+@needs_bubblewrap
+@pytest.mark.parametrize("student", ["reads_other_student", "reads_autograder", "writes_outside",
+                                     "opens_socket", "forks_1000", "allocates_10GB", "prints_100MB"])
+def test_a_hostile_submission_is_graded_for_its_answers_and_its_attack_fails(hostile_batch, student):
+    _, paths, _, _, _, _ = hostile_batch
+    assert _scores(paths["out"])[student] == FULL
+    assert _scores(paths["out"])["other_student"] == FULL
+
+
+@needs_bubblewrap
+def test_a_submission_that_sleeps_forever_is_stopped_and_graded_for_what_it_reached(hostile_batch):
+    _, paths, _, _, _, _ = hostile_batch
+    assert _scores(paths["out"])["sleeps_forever"] == FIRST_ONLY
+    feedback = (paths["out"] / "feedback" / "sleeps_forever" / f"{SET}.md").read_text(encoding="utf-8")
+    assert f"time limit of {TIME_LIMIT:g} s" in feedback
+
+
+@needs_bubblewrap
+def test_no_file_outside_the_sandbox_changed(hostile_batch):
+    _, _, _, before, after, _ = hostile_batch
+    assert after == before  # same files, same SHA-256: nothing written, deleted or added
+
+
+@needs_bubblewrap
+def test_no_connection_reached_the_host(hostile_batch):
+    *_, accepted = hostile_batch
+    assert accepted == 0
+
+
+@needs_bubblewrap
+def test_no_process_of_a_submission_outlives_it(hostile_batch):
+    assert _leftovers() == []  # the setsid'd grandchild of forks_1000 is gone
+
+
+@needs_bubblewrap
+def test_printed_megabytes_stay_out_of_the_feedback(hostile_batch):
+    _, paths, _, _, _, _ = hostile_batch
+    feedback = (paths["out"] / "feedback" / "prints_100MB" / f"{SET}.md").read_text(encoding="utf-8")
+    assert len(feedback) < 20_000
+
+
+@needs_bubblewrap
+def test_without_the_sandbox_the_same_attack_succeeds(tmp_path):
+    """The control: unsandboxed, reading another student's notebook works, so the cell stops at 1."""
+    paths = _make_class(tmp_path, 9, ["reads_other_student"])
+    grade.grade(paths["submissions"], paths["out"], grade.load_autograders(paths["autograder"]), jobs=1,
+                time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    assert _scores(paths["out"])["reads_other_student"] == FIRST_ONLY
+
+
+# --------------------------------------------------------------------------------------
+# as an unprivileged user
+# --------------------------------------------------------------------------------------
+
+
+def _as_unprivileged_user(command: list[str], visible: list[str]) -> list[str]:
+    """``command`` run as uid 65534 (root only): the interpreter's folders made reachable first."""
+    outer = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", "/root"]
+    for path in visible:
+        for parent in reversed(Path(path).parents[:-2]):  # below /root, made passable
+            outer += ["--perms", "0755", "--dir", str(parent)]
+        outer += ["--ro-bind", path, path]
+    return [*outer, "setpriv", "--reuid", "65534", "--regid", "65534", "--clear-groups", "--", *command]
+
+
+@needs_bubblewrap
+def test_hostile_submissions_as_an_unprivileged_grader():
+    """The grader as an ordinary user: bubblewrap in an unprivileged user namespace."""
+    students = ["reads_other_student", "writes_outside", "forks_1000", "opens_socket"]
+    if hasattr(os, "geteuid") and os.geteuid() != 0:
+        command_prefix: list[str] = []  # already unprivileged
+        base = Path(tempfile.mkdtemp(prefix="sandbox-user-"))
+    else:
+        if shutil.which("setpriv") is None:
+            pytest.skip("running as root without setpriv (util-linux): cannot become an unprivileged user")
+        visible = sorted({p for p in sandbox._visible_paths() + [str(ROOT)] if p.startswith("/root")})
+        command_prefix = _as_unprivileged_user([], visible)
+        probe = subprocess.run([*command_prefix, "bwrap", "--unshare-all", "--ro-bind", "/", "/", "true"],
+                               capture_output=True, text=True)
+        if probe.returncode != 0:
+            pytest.skip("the kernel does not let an unprivileged user make a sandbox here "
+                        f"(unprivileged user namespaces): {probe.stderr.strip()[:200]}")
+        base = Path(tempfile.mkdtemp(prefix="sandbox-user-", dir="/tmp"))
+    listener = _Listener()
+    try:
+        paths = _make_class(base, listener.port, students)
+        if command_prefix:
+            for path in [base, *base.rglob("*")]:
+                os.chown(path, 65534, 65534)
+        before = _snapshot(base)
+        result = subprocess.run([*command_prefix, sys.executable, "-m", "course.grade", str(paths["submissions"]),
+                                 "--out", str(paths["out"]), "--autograder", str(paths["autograder"]),
+                                 "--jobs", "2", "--time-limit", str(TIME_LIMIT), "--require-sandbox", "--quiet"],
+                                capture_output=True, text=True, timeout=600, cwd=base,
+                                env={**os.environ, "PYTHONPATH": str(ROOT)})
+        assert result.returncode == 0, result.stderr[-3000:]
+        scores = _scores(paths["out"])
+        assert {student: scores[student] for student in students} == {student: FULL for student in students}
+        assert _snapshot(base) == before
+        assert listener.accepted == 0
+        assert _leftovers() == []
+    finally:
+        listener.close()
+        shutil.rmtree(base, ignore_errors=True)
+
+
+# --------------------------------------------------------------------------------------
+# choosing a sandbox, limits, the command line
+# --------------------------------------------------------------------------------------
+
+
+def test_without_bubblewrap_grading_warns_clearly(monkeypatch, capsys):
+    monkeypatch.setattr(sandbox, "find_bubblewrap", lambda: None)
+    assert sandbox.choose("auto") is None
+    assert "student code runs UNSANDBOXED" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("mode, require", [("auto", True), ("bubblewrap", False)])
+def test_without_bubblewrap_a_required_sandbox_is_an_error(monkeypatch, mode, require):
+    monkeypatch.setattr(sandbox, "find_bubblewrap", lambda: None)
+    with pytest.raises(sandbox.SandboxUnavailable, match="no sandbox for student code"):
+        sandbox.choose(mode, require=require)
+
+
+def test_require_sandbox_refuses_on_the_command_line_without_bubblewrap(tmp_path):
+    empty = tmp_path / "bin"
+    empty.mkdir()  # a PATH on which there is no bwrap
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path), "--out", str(tmp_path / "out"),
+                             "--autograder", str(tmp_path), "--require-sandbox"],
+                            capture_output=True, text=True, timeout=120,
+                            env={**os.environ, "PATH": str(empty), "PYTHONPATH": str(ROOT)})
+    assert result.returncode == 2
+    assert "no sandbox for student code" in result.stderr and "bubblewrap" in result.stderr
+
+
+@pytest.mark.parametrize("field, value, error", [
+    ("memory", 0, ValueError), ("cpu_seconds", -1.0, ValueError), ("processes", 4, ValueError),
+    ("file_size", "big", TypeError), ("scratch", True, TypeError),
+])
+def test_bad_limits_are_refused(field, value, error):
+    with pytest.raises(error, match=field):
+        sandbox.Limits(**{field: value})
+
+
+def test_every_limit_is_an_option_of_the_grading_command():
+    import argparse
+    parser = argparse.ArgumentParser()
+    sandbox.add_arguments(parser)
+    args = parser.parse_args(["--memory-limit", "1G", "--cpu-limit", "30", "--process-limit", "32",
+                              "--file-size-limit", "10M", "--scratch-limit", "512M", "--sandbox", "none"])
+    assert (args.memory_limit, args.cpu_limit, args.process_limit, args.file_size_limit, args.scratch_limit) == (
+        2 ** 30, 30.0, 32, 10 * 2 ** 20, 512 * 2 ** 20)
+    assert sandbox.from_arguments(args) is None  # --sandbox none
+
+
+def test_unknown_sandbox_mode_is_refused():
+    with pytest.raises(ValueError, match="'auto', 'bubblewrap' or 'none'"):
+        sandbox.choose("docker")
+
+
+@needs_bubblewrap
+def test_the_sandbox_shows_only_what_it_must():
+    command = sandbox.choose("bubblewrap").command(3, 4, 5, f"{SET}.ipynb")
+    bound = [command[i + 2] for i, item in enumerate(command) if item in ("--bind", "--ro-bind")]
+    assert "--bind" not in command  # nothing of the host is writable
+    assert "/" not in bound and str(ROOT) not in bound and str(ROOT / "exercises") not in bound
+    assert str(ROOT / "course") in bound
+    assert "--die-with-parent" in command and "--remount-ro" in command
+    assert "--unshare-net" in command or "--unshare-all" in command
