@@ -75,8 +75,17 @@ def main(argv: list[str] | None = None) -> int:
         autograders = grade.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
         grade._TIMINGS.clear()
-        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True)
+        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
+                           sandbox=None)
         timings = list(grade._TIMINGS)
+        # the same class, each submission in a fresh bubblewrap sandbox (course.sandbox)
+        from course import sandbox as sandboxes
+        box = sandboxes.choose("auto")
+        if box is not None:
+            grade._TIMINGS.clear()
+            boxed = grade.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
+                                sandbox=box)
+            boxed_timings = list(grade._TIMINGS)
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
 
@@ -96,6 +105,17 @@ def main(argv: list[str] | None = None) -> int:
           f"kernel start / process start = {kernel_start / max(statistics.median(starts), 1e-6):.0f}×")
     print(f"once per batch, not counted above: the grading server's start (imports, derivations) {server:.1f} s")
     print(f"300 students × 5 sets at this rate: {1500 / per_minute:.1f} min")
+    if box is None:
+        print("sandbox: bubblewrap is not available here, so no sandboxed run")
+    else:
+        boxed_starts = [start for start, _ in boxed_timings]
+        boxed_totals = [total for _, total in boxed_timings]
+        plain_totals = [total for _, total in timings]
+        print(f"sandboxed (bubblewrap, a fresh interpreter per notebook): {boxed.submissions} notebooks in "
+              f"{boxed.seconds:.1f} s = {boxed.submissions / boxed.seconds * 60:.0f} notebooks/min; per notebook "
+              f"(median) {statistics.median(boxed_totals):.2f} s with the sandbox, of which start "
+              f"{statistics.median(boxed_starts):.2f} s, against {statistics.median(plain_totals):.2f} s without "
+              f"(ratio {statistics.median(boxed_totals) / max(statistics.median(plain_totals), 1e-6):.1f}×)")
     return 0
 
 

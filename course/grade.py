@@ -48,6 +48,16 @@ Limits
 * :data:`OUTPUT_LIMIT`: output a submission prints is discarded (the first 10 kB
   are kept for its feedback).
 
+Sandbox
+-------
+Where bubblewrap works (Linux), each submission's process is a fresh interpreter in a
+sandbox of its own instead (:mod:`course.sandbox`, ``--sandbox``): a read-only view of
+only the system, the interpreter and the package; an in-memory folder and ``/tmp``;
+no network; limits on memory, CPU time, processes and file size (``--memory-limit``
+etc.); its own process namespace, so nothing it started outlives it. Without
+bubblewrap grading warns that student code runs unsandboxed; ``--require-sandbox``
+makes that an error.
+
 Parallel and in containers
 --------------------------
 Submissions are graded ``--jobs`` at a time (default: the number of cores). On

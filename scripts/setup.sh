@@ -33,6 +33,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   fi
 fi
 
+# bubblewrap sandboxes each student's code while `python -m course.grade` grades it. Only
+# lecturers grade, so it is installed where this runs as root (CI) and otherwise only named.
+if command -v dpkg-query >/dev/null 2>&1 && ! command -v bwrap >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "Installing OS package: bubblewrap (the grader's sandbox)"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq bubblewrap
+  else
+    echo "Note: grading sandboxes student code with bubblewrap: sudo apt-get install bubblewrap" >&2
+  fi
+fi
+
 if [ ! -x "$VENV/bin/python" ]; then
   if ! "$PYTHON" -m venv "$VENV" 2>/dev/null; then
     # Debian's and Ubuntu's python3 ship venv's pip support separately.
