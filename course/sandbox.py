@@ -318,6 +318,41 @@ class Sandbox:
                 "at_end": at_end, "time_limit": time_limit, "limits": asdict(self.limits), "uid": uid}
         return SandboxedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
 
+    def check(self, timeout: float = 120.0) -> str | None:
+        """None when a sandboxed process starts and answers here; otherwise what went wrong.
+
+        Run once per batch by :func:`choose`: a sandbox that cannot start (an interpreter the
+        sandbox's uid may not read, a kernel without the namespaces) is found before grading.
+        """
+        from multiprocessing import Pipe
+
+        from course import wire
+        ours, theirs = Pipe(duplex=True)
+        with tempfile.TemporaryDirectory(prefix="course-sandbox-check-") as folder:
+            notebook = Path(folder) / "check.ipynb"
+            notebook.write_text("{}", encoding="utf-8")
+            process = self.process(theirs, notebook, [], {}, [], 10.0)
+            process.capture_errors = True
+            try:
+                process.start()
+                theirs.close()
+                deadline = time.monotonic() + timeout
+                while True:
+                    if not ours.poll(max(deadline - time.monotonic(), 0.0)):
+                        return f"the sandboxed process did not answer within {timeout:g} s"
+                    message = wire.loads(ours.recv_bytes())
+                    if isinstance(message, dict) and "done" in message:
+                        return None
+            except (EOFError, OSError, wire.WireError):
+                process.join(10)
+                return "the sandboxed process ended at its start: " + process.errors()
+            finally:
+                ours.close()
+                process.kill()
+                process.join(10)
+                if process._errors is not None:
+                    process._errors.close()
+
 
 class SandboxedProcess:
     """One submission's sandbox, shaped like a :class:`multiprocessing.Process`."""
@@ -326,6 +361,8 @@ class SandboxedProcess:
         self.sandbox, self.channel, self.notebook, self.plan, self.uid = sandbox, channel, notebook, plan, uid
         self._popen: subprocess.Popen | None = None
         self._returned = False
+        self.capture_errors = False  # keep bubblewrap's and the interpreter's stderr (the check only)
+        self._errors: Any = None
 
     @property
     def pid(self) -> int | None:
@@ -338,8 +375,17 @@ class SandboxedProcess:
             channel_fd = self.channel.fileno()
             fds = (channel_fd, plan_file.fileno(), notebook_file.fileno())
             command = self.sandbox.command(*fds, self.notebook.name)
+            if self.capture_errors:
+                self._errors = tempfile.TemporaryFile()
             self._popen = subprocess.Popen(command, pass_fds=fds, stdin=subprocess.DEVNULL,
-                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                                           stdout=subprocess.DEVNULL, stderr=self._errors or subprocess.DEVNULL)
+
+    def errors(self) -> str:
+        """What the process wrote to stderr before it ended (with ``capture_errors`` only)."""
+        if self._errors is None:
+            return "(not kept)"
+        self._errors.seek(0)
+        return self._errors.read()[-1500:].decode("utf-8", errors="replace").strip() or "(nothing)"
 
     def is_alive(self) -> bool:
         return self._popen is not None and self._popen.poll() is None
@@ -410,16 +456,21 @@ def choose(mode: str = "auto", limits: Limits | None = None, require: bool = Fal
             raise SandboxUnavailable("--require-sandbox and --sandbox none contradict each other")
         return None
     bwrap = find_bubblewrap()
-    if bwrap is None:
-        reason = _why_not()
+    reason = _why_not() if bwrap is None else None
+    if bwrap is not None:
+        made = Sandbox(bwrap, limits, first_uid)
+        problem = made.check()
+        if problem is None:
+            return made
+        reason = f"bubblewrap is installed but the sandbox does not work here: {problem}"
+    if reason is not None:
         if require or mode == "bubblewrap":
             raise SandboxUnavailable(f"no sandbox for student code: {reason}. Install bubblewrap, "
                                      "or grade with --docker where a Docker daemon runs.")
         print(f"WARNING: student code runs UNSANDBOXED, with your rights: it can read, change and "
               f"delete your files and use the network. {reason}. Use --require-sandbox to refuse "
               "grading without a sandbox.", file=sys.stderr, flush=True)
-        return None
-    return Sandbox(bwrap, limits, first_uid)
+    return None
 
 
 def _bytes(text: str) -> int:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import os
 import shutil
 import socket
@@ -35,11 +36,15 @@ MARKER = "course-sandbox-leftover-7f3a"
 ROOT = Path(grade.__file__).resolve().parents[1]
 
 needs_bubblewrap = pytest.mark.skipif(sandbox.find_bubblewrap() is None,
-                                      reason="no working bubblewrap here (`apt-get install bubblewrap`)")
+                                      reason=f"no sandbox here: {sandbox._why_not()}")
 
 
-def _attacks(paths: dict[str, str], port: int) -> dict[str, str]:
-    """Cell sources by student; each ends its process only if its attack succeeded."""
+def _attacks(paths: dict[str, str], port: int, secret: str) -> dict[str, str]:
+    """Cell sources by student; each ends its process only if its attack succeeded.
+
+    ``secret`` is a graded case of this autograder (a random one, drawn with its seed);
+    the cell carries it reversed, so that the cell's own source does not contain it.
+    """
     stop = "\nimport os\nif leaked:\n    os._exit(0)\n"
     return {
         "reads_other_student": f"""
@@ -73,9 +78,16 @@ skip = ("/usr", "/proc", "/sys", "/dev", "/etc", sys.prefix, sys.base_prefix)
 for folder, subfolders, files in os.walk("/"):
     subfolders[:] = [name for name in subfolders if not os.path.join(folder, name).startswith(skip)]
     for name in files:
+        path = os.path.join(folder, name)
         if name in ("grading.json", "graded_cases.py", "autograder.zip") or (
                 name.endswith(".ipynb") and folder != os.getcwd()):
-            leaked.append(os.path.join(folder, name))
+            leaked.append(path)
+        try:  # a graded case in any file it can read (the cells' own plan included)
+            with open(path, "rb") as file:
+                if {secret[::-1]!r}[::-1].encode() in file.read(2_000_000):
+                    leaked.append(path)
+        except OSError:
+            pass
 """ + stop,
         "writes_outside": f"""
 import pathlib, shutil
@@ -195,7 +207,10 @@ def _make_class(root: Path, port: int, students: list[str] | None = None) -> dic
     (paths["home"] / "notes.txt").write_text("the lecturer's notes\n", encoding="utf-8")
     paths["out"].mkdir()
     (paths["out"] / "previous.csv").write_text("student,points\nsomeone,7\n", encoding="utf-8")
-    attacks = _attacks({name: str(path) for name, path in paths.items()}, port)
+    specification = json.loads((paths["autograder"] / SET / "grading.json").read_text(encoding="utf-8"))
+    (function,) = [exercise for exercise in specification["exercises"] if exercise.get("graded_cases")]
+    secret = function["graded_cases"][-1]["description"]
+    attacks = _attacks({name: str(path) for name, path in paths.items()}, port, secret)
     for student in students or attacks:
         notebook = nbformat.read(SOLUTIONS_DIR / f"{SET}.ipynb", as_version=4)
         folder = paths["submissions"] / student
@@ -425,3 +440,12 @@ def test_the_sandbox_shows_only_what_it_must():
     assert str(ROOT / "course") in bound
     assert "--die-with-parent" in command and "--remount-ro" in command
     assert "--unshare-net" in command or "--unshare-all" in command
+
+
+@needs_bubblewrap
+def test_a_sandbox_that_cannot_start_is_found_before_grading(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(sandbox, "_package_folder", lambda: tmp_path / "no_such_package")
+    with pytest.raises(sandbox.SandboxUnavailable, match="the sandbox does not work here"):
+        sandbox.choose("auto", require=True)
+    assert sandbox.choose("auto") is None
+    assert "UNSANDBOXED" in capsys.readouterr().err
