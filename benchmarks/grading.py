@@ -74,18 +74,16 @@ def main(argv: list[str] | None = None) -> int:
                 nbformat.write(notebook, folder / path.name)
         autograders = grade.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
-        grade._TIMINGS.clear()
         book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
                            sandbox=None)
-        timings = list(grade._TIMINGS)
+        timings = book.timings
         # the same class, each submission in a fresh bubblewrap sandbox (course.sandbox)
         from course import sandbox as sandboxes
         box = sandboxes.choose("auto")
         if box is not None:
-            grade._TIMINGS.clear()
             boxed = grade.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
                                 sandbox=box)
-            boxed_timings = list(grade._TIMINGS)
+            boxed_timings = boxed.timings
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
 
@@ -94,12 +92,14 @@ def main(argv: list[str] | None = None) -> int:
     subprocess.run([sys.executable, "-c", "import course._grading_server"], check=True, cwd=ROOT)
     server = time.perf_counter() - server
 
-    starts = [start for start, _ in timings]
-    works = [total - start for start, total in timings]
+    starts = [start for _, _, start, _ in timings]
+    answered = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 0]
+    blank = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 1]
     print(f"graded {book.submissions} notebooks on {jobs} processes in {book.seconds:.1f} s: "
           f"{per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
-    print(f"per notebook (median of {len(timings)}): process start {statistics.median(starts) * 1000:.0f} ms, "
-          f"work {statistics.median(works):.2f} s (cells run and answers judged)")
+    print(f"per notebook (medians): process start {statistics.median(starts) * 1000:.0f} ms; work "
+          f"(cells run, answers judged) {statistics.median(answered):.2f} s answered, "
+          f"{statistics.median(blank):.2f} s blank")
     print(f"reference, a fresh Jupyter kernel per notebook (nbclient, 05_ray_sphere solutions): "
           f"kernel start {kernel_start:.2f} s, cells {kernel_work:.2f} s; "
           f"kernel start / process start = {kernel_start / max(statistics.median(starts), 1e-6):.0f}×")
@@ -108,9 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     if box is None:
         print("sandbox: bubblewrap is not available here, so no sandboxed run")
     else:
-        boxed_starts = [start for start, _ in boxed_timings]
-        boxed_totals = [total for _, total in boxed_timings]
-        plain_totals = [total for _, total in timings]
+        boxed_starts = [start for _, _, start, _ in boxed_timings]
+        boxed_totals = [total for *_, total in boxed_timings]
+        plain_totals = [total for *_, total in timings]
         print(f"sandboxed (bubblewrap, a fresh interpreter per notebook): {boxed.submissions} notebooks in "
               f"{boxed.seconds:.1f} s = {boxed.submissions / boxed.seconds * 60:.0f} notebooks/min; per notebook "
               f"(median) {statistics.median(boxed_totals):.2f} s with the sandbox, of which start "

@@ -529,12 +529,12 @@ def _drop_privileges(uid: int) -> None:
 
 
 def _import_without_nbformat() -> None:
-    """Import the submission side of :mod:`course.grade` without nbformat.
+    """Import :mod:`course.submission` (the submission's side of grading) without nbformat.
 
     The coordinator reads notebooks with nbformat; the sandboxed process receives
     its cells as data and never does, and importing nbformat (jsonschema and its
     format checkers) costs seconds per submission. A placeholder stands in while
-    ``course.grade`` and ``course.points`` are imported, then is removed, so that a
+    ``course.submission`` and ``course.points`` are imported, then is removed, so that a
     student's own ``import nbformat`` gets the real one.
     """
     import types
@@ -542,7 +542,7 @@ def _import_without_nbformat() -> None:
     if placeholder:
         sys.modules["nbformat"] = types.ModuleType("nbformat")
     try:
-        import course.grade  # noqa: F401
+        import course.submission  # noqa: F401
     finally:
         if placeholder:
             del sys.modules["nbformat"]
@@ -559,15 +559,15 @@ def _child_main(argv: list[str]) -> None:
     _import_without_nbformat()
     from multiprocessing.connection import Connection
 
-    from course import grade
+    from course import submission
     if plan.get("uid") is not None:
         _drop_privileges(int(plan["uid"]))
     apply_limits(Limits(**plan["limits"]))
     captures = {int(key): [(item[0], list(item[1])) for item in value]
                 for key, value in plan["captures"].items()}
     at_end = [(item[0], list(item[1])) for item in plan["at_end"]]
-    grade._submission_main(Connection(channel_fd), plan["cells"], captures, at_end,
-                           os.getcwd(), float(plan["time_limit"]))
+    submission.submission_main(Connection(channel_fd), plan["cells"], captures, at_end,
+                               os.getcwd(), float(plan["time_limit"]))
 
 
 if __name__ == "__main__":
