@@ -449,3 +449,19 @@ def test_a_sandbox_that_cannot_start_is_found_before_grading(monkeypatch, tmp_pa
         sandbox.choose("auto", require=True)
     assert sandbox.choose("auto") is None
     assert "UNSANDBOXED" in capsys.readouterr().err
+
+
+def test_what_enters_the_sandbox_holds_no_graded_case(tmp_path):
+    """The plan a sandbox starts with: the student's own cells and the answers' names, nothing hidden."""
+    name = "05_ray_sphere"
+    autograder.build_autograders(tmp_path / "autograder", [name], seed=5, otter_zip=False)
+    specification = grade.load_autograders(tmp_path / "autograder")[name]
+    notebook = nbformat.read(SOLUTIONS_DIR / f"{name}.ipynb", as_version=4)
+    cells, captures, at_end, _ = grade._plan(notebook, specification)
+    plan = sandbox.Sandbox("bwrap").process(None, SOLUTIONS_DIR / f"{name}.ipynb", cells, captures, at_end, 10).plan
+    text = json.dumps(json.loads(plan), ensure_ascii=False)
+    descriptions = [case["description"] for exercise in specification["exercises"]
+                    for case in exercise.get("graded_cases") or []]
+    assert len(descriptions) >= 10
+    assert not [description for description in descriptions if description in text]
+    assert set(json.loads(plan)) == {"cells", "captures", "at_end", "time_limit", "limits", "uid"}
