@@ -465,3 +465,19 @@ def test_what_enters_the_sandbox_holds_no_graded_case(tmp_path):
     assert len(descriptions) >= 10
     assert not [description for description in descriptions if description in text]
     assert set(json.loads(plan)) == {"cells", "captures", "at_end", "time_limit", "limits", "uid"}
+
+
+def test_elsewhere_than_linux_the_sandbox_is_unavailable_not_an_import_error():
+    """As on Windows: no ``resource`` module and another platform; grading warns instead."""
+    code = ("import sys; sys.modules['resource'] = None\n"
+            "import course.grade\nfrom course import sandbox\n"
+            "sys.platform = 'win32'  # after the standard library has loaded for this platform\n"
+            "assert sandbox.find_bubblewrap() is None\n"
+            "assert sandbox.choose('auto') is None\n"
+            "try:\n    sandbox.choose('auto', require=True)\nexcept sandbox.SandboxUnavailable as problem:\n"
+            "    print('refused:', problem)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "bubblewrap exists only on Linux (this is win32)" in result.stderr
+    assert "refused: no sandbox for student code" in result.stdout
