@@ -94,7 +94,8 @@ class Limits:
     file_size : int
         Bytes of any one file written (``RLIMIT_FSIZE``).
     scratch : int
-        Bytes of each in-memory scratch area: the submission folder, ``/tmp`` and ``/dev/shm``.
+        Bytes of each in-memory scratch area: the submission folder, ``/tmp`` and ``/dev/shm``
+        (bubblewrap 0.7 or later; older versions leave them unbounded).
     """
 
     memory: int = MEMORY_LIMIT
@@ -155,6 +156,11 @@ def find_bubblewrap() -> str | None:
         except (OSError, subprocess.TimeoutExpired) as problem:
             _FOUND["problem"] = str(problem)
             path = None
+    if path is not None:
+        # --size (bubblewrap ≥ 0.7) bounds the in-memory folders; older versions lack it
+        sized = subprocess.run([path, *_namespace_options(), "--ro-bind", "/", "/", "--size", "1048576",
+                                "--tmpfs", "/tmp", "true"], capture_output=True, timeout=30)
+        _FOUND["size"] = "yes" if sized.returncode == 0 else None
     _FOUND["bwrap"] = path
     return path
 
@@ -256,7 +262,7 @@ class Sandbox:
 
     def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
         """The ``bwrap`` command line for one submission (file descriptors passed by number)."""
-        scratch = str(int(self.limits.scratch))
+        sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
         command = [self.bwrap, *_namespace_options(), "--die-with-parent", "--new-session",
                    "--cap-drop", "ALL"]
         if _running_as_root():
@@ -268,8 +274,8 @@ class Sandbox:
             elif host.is_dir():
                 command += ["--ro-bind", str(host), str(host)]
         command += ["--ro-bind", "/etc", "/etc", "--proc", "/proc", "--dev", "/dev",
-                    "--perms", "1777", "--size", scratch, "--tmpfs", "/tmp",
-                    "--perms", "1777", "--size", scratch, "--tmpfs", "/dev/shm"]
+                    "--perms", "1777", *sized, "--tmpfs", "/tmp",
+                    "--perms", "1777", *sized, "--tmpfs", "/dev/shm"]
         package = _package_folder()
         visible = [*_visible_paths(), str(package)]
         made: set[str] = set()
@@ -285,7 +291,7 @@ class Sandbox:
         if hidden.exists():
             command += ["--ro-bind", "/dev/null", str(hidden)]
         home = SUBMISSION_FOLDER
-        command += ["--perms", "1777", "--size", scratch, "--tmpfs", home,
+        command += ["--perms", "1777", *sized, "--tmpfs", home,
                     "--perms", "0666", "--file", str(notebook_fd), f"{home}/{notebook_name}",
                     "--perms", "0600", "--file", str(plan_fd), _PLAN,
                     "--chdir", home, "--clearenv"]
