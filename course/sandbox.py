@@ -244,6 +244,9 @@ class Sandbox:
         with self._lock:
             if self._free_uids:
                 return self._free_uids.pop()
+            # a uid of nobody's: no account, no process (theirs would count against the limit)
+            while _has_account(self._next_uid) or _processes_of(self._next_uid):
+                self._next_uid += 1
             self._next_uid += 1
             return self._next_uid - 1
 
@@ -414,6 +417,15 @@ class SandboxedProcess:
     @property
     def exitcode(self) -> int | None:
         return None if self._popen is None else self._popen.poll()
+
+
+def _has_account(uid: int) -> bool:
+    import pwd
+    try:
+        pwd.getpwuid(uid)
+    except KeyError:
+        return False
+    return True
 
 
 def _processes_of(uid: int) -> list[int]:
