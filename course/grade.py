@@ -554,6 +554,8 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     context = submission.process_context()
     if isinstance(sandbox, str):
         sandbox = _sandbox.choose(sandbox)
+    if sandbox is not None:
+        sandbox.refuse_to_show(submissions, out)
     limits = {"time": time_limit, "function": function_time_limit, "sandbox": sandbox}
     book = Gradebook(submissions=len(work))
     progress = _Progress(len(work), quiet)

@@ -236,6 +236,19 @@ class Sandbox:
     def __repr__(self) -> str:
         return f"Sandbox({self.bwrap!r}, {self.limits!r})"
 
+    def visible(self) -> list[str]:
+        """The host folders every sandbox shows (read-only), besides ``/usr`` and ``/etc``."""
+        return [*_visible_paths(), str(_package_folder())]
+
+    def refuse_to_show(self, *folders: Path) -> None:
+        """Raise ValueError if a sandbox would show one of ``folders`` (e.g. SUBMISSIONS inside the venv)."""
+        for folder in folders:
+            resolved = os.path.realpath(folder)
+            for shown in [*self.visible(), "/usr", "/etc"]:
+                if resolved == shown or resolved.startswith(shown.rstrip(os.sep) + os.sep):
+                    raise ValueError(f"{folder} is inside {shown}, which every sandbox shows: "
+                                     "move it out, or students could read it")
+
     # -- uids (root only) ------------------------------------------------------------
 
     def _take_uid(self) -> int | None:
@@ -280,9 +293,8 @@ class Sandbox:
                     "--perms", "1777", *sized, "--tmpfs", "/tmp",
                     "--perms", "1777", *sized, "--tmpfs", "/dev/shm"]
         package = _package_folder()
-        visible = [*_visible_paths(), str(package)]
         made: set[str] = set()
-        for path in visible:
+        for path in self.visible():
             # bubblewrap would make the folders above a bound one with the host's modes (e.g. a
             # 0700 /root), which the unprivileged uid could not pass through: open ones instead
             for parent in reversed(Path(path).parents[:-1]):

@@ -481,3 +481,11 @@ def test_elsewhere_than_linux_the_sandbox_is_unavailable_not_an_import_error():
     assert result.returncode == 0, result.stderr[-2000:]
     assert "bubblewrap exists only on Linux (this is win32)" in result.stderr
     assert "refused: no sandbox for student code" in result.stdout
+
+
+def test_a_batch_whose_submissions_the_sandbox_would_show_is_refused(tmp_path):
+    box = sandbox.Sandbox("bwrap")
+    inside = Path(box.visible()[-1]) / "submissions"  # a folder inside the package
+    with pytest.raises(ValueError, match="which every sandbox shows"):
+        box.refuse_to_show(tmp_path, inside)
+    box.refuse_to_show(tmp_path, tmp_path / "out")  # elsewhere: fine
