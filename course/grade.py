@@ -437,7 +437,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         # (a function exercise: its graded cases and at most about 40 practice cases)
         cases = sum(len(exercise["graded_cases"]) + 40 for exercise in autograder["exercises"]
                     if exercise.get("graded_cases"))
-        deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60
+        deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60 + _STARTUP_LIMIT
                     + cases * limits["function"])
         grader_problem = None
         while True:
