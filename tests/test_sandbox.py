@@ -489,3 +489,41 @@ def test_a_batch_whose_submissions_the_sandbox_would_show_is_refused(tmp_path):
     with pytest.raises(ValueError, match="which every sandbox shows"):
         box.refuse_to_show(tmp_path, inside)
     box.refuse_to_show(tmp_path, tmp_path / "out")  # elsewhere: fine
+
+
+_FORK_COUNT = """
+import os, resource, sys, time
+if sys.argv[1] == "drop":
+    os.setgroups([]); os.setgid(int(sys.argv[2])); os.setuid(int(sys.argv[2]))
+resource.setrlimit(resource.RLIMIT_NPROC, (16, 16))
+forked = 0
+for _ in range(100):
+    try:
+        child = os.fork()
+    except OSError:
+        break
+    if child == 0:
+        time.sleep(5)
+        os._exit(0)
+    forked += 1
+print(forked)
+"""
+
+
+@needs_bubblewrap
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="about the grader running as root")
+def test_as_root_only_an_unprivileged_uid_stops_a_fork_bomb():
+    """The kernel ignores RLIMIT_NPROC for root, in or out of bubblewrap's user namespace."""
+    bwrap = sandbox.find_bubblewrap()
+    view = ["--ro-bind", "/", "/", "--proc", "/proc", "--dev", "/dev", "--die-with-parent"]
+    uid = str(sandbox.Sandbox(bwrap)._take_uid())
+
+    as_root = subprocess.run([bwrap, *sandbox._namespace_options(), *view, sys.executable, "-c", _FORK_COUNT,
+                              "stay", "0"], capture_output=True, text=True, timeout=120)
+    in_user_namespace = subprocess.run([bwrap, "--unshare-all", "--uid", uid, *view, sys.executable, "-c",
+                                        _FORK_COUNT, "stay", "0"], capture_output=True, text=True, timeout=120)
+    dropped = subprocess.run([bwrap, *sandbox._namespace_options(), "--cap-drop", "ALL", "--cap-add", "CAP_SETUID",
+                              "--cap-add", "CAP_SETGID", *view, sys.executable, "-c", _FORK_COUNT, "drop", uid],
+                             capture_output=True, text=True, timeout=120)
+    assert int(as_root.stdout) == 100 and int(in_user_namespace.stdout) == 100
+    assert int(dropped.stdout) < 16
