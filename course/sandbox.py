@@ -50,8 +50,8 @@ from typing import Any
 
 __all__ = [
     "MEMORY_LIMIT", "CPU_LIMIT", "PROCESS_LIMIT", "FILE_SIZE_LIMIT", "SCRATCH_LIMIT", "SANDBOX_UID",
-    "Limits", "Sandbox", "SandboxUnavailable", "find_bubblewrap", "choose", "add_arguments",
-    "from_arguments", "apply_limits",
+    "Limits", "Sandbox", "SandboxedProcess", "SandboxUnavailable", "find_bubblewrap", "unavailable_reason",
+    "namespace_options", "choose", "add_arguments", "from_arguments", "apply_limits",
 ]
 
 #: Bytes of address space (virtual memory) of each sandboxed process: 2 GiB.
@@ -148,7 +148,7 @@ def find_bubblewrap() -> str | None:
     path = shutil.which("bwrap") if sys.platform.startswith("linux") else None
     if path is not None:
         try:
-            probe = subprocess.run([path, *_namespace_options(), "--ro-bind", "/", "/", "--proc", "/proc",
+            probe = subprocess.run([path, *namespace_options(), "--ro-bind", "/", "/", "--proc", "/proc",
                                     "--dev", "/dev", "true"], capture_output=True, timeout=30)
             if probe.returncode != 0:
                 _FOUND["problem"] = probe.stderr.decode(errors="replace").strip()[:300]
@@ -158,14 +158,15 @@ def find_bubblewrap() -> str | None:
             path = None
     if path is not None:
         # --size (bubblewrap ≥ 0.7) bounds the in-memory folders; older versions lack it
-        sized = subprocess.run([path, *_namespace_options(), "--ro-bind", "/", "/", "--size", "1048576",
+        sized = subprocess.run([path, *namespace_options(), "--ro-bind", "/", "/", "--size", "1048576",
                                 "--tmpfs", "/tmp", "true"], capture_output=True, timeout=30)
         _FOUND["size"] = "yes" if sized.returncode == 0 else None
     _FOUND["bwrap"] = path
     return path
 
 
-def _why_not() -> str:
+def unavailable_reason() -> str:
+    """Why :func:`find_bubblewrap` found no working bubblewrap, in words for the lecturer."""
     if not sys.platform.startswith("linux"):
         return f"bubblewrap exists only on Linux (this is {sys.platform})"
     if shutil.which("bwrap") is None:
@@ -178,7 +179,8 @@ def _running_as_root() -> bool:
     return hasattr(os, "geteuid") and os.geteuid() == 0
 
 
-def _namespace_options() -> list[str]:
+def namespace_options() -> list[str]:
+    """bubblewrap's namespace options: all of them, but no user namespace as root (see below)."""
     # --unshare-all also makes a user namespace; as root that namespace maps only uid 0, so
     # the process could not switch to an unprivileged uid. Root gets every other namespace.
     if _running_as_root():
@@ -279,7 +281,7 @@ class Sandbox:
     def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
         """The ``bwrap`` command line for one submission (file descriptors passed by number)."""
         sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
-        command = [self.bwrap, *_namespace_options(), "--die-with-parent", "--new-session",
+        command = [self.bwrap, *namespace_options(), "--die-with-parent", "--new-session",
                    "--cap-drop", "ALL"]
         if _running_as_root():
             command += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
@@ -317,8 +319,7 @@ class Sandbox:
             "MPLCONFIGDIR": "/tmp/matplotlib", "IPYTHONDIR": "/tmp/ipython",
             # one thread per numerical library: a submission gets one core, as in the grader
             "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-            "VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow",
-        }
+        }  # no DISPLAY: course._display picks the off-screen window for figures itself
         for name in ("COURSE_FIGURES_BACKEND", "PYVISTA_OFF_SCREEN"):
             if name in os.environ:
                 environment[name] = os.environ[name]
@@ -486,7 +487,7 @@ def choose(mode: str = "auto", limits: Limits | None = None, require: bool = Fal
             raise SandboxUnavailable("--require-sandbox and --sandbox none contradict each other")
         return None
     bwrap = find_bubblewrap()
-    reason = _why_not() if bwrap is None else None
+    reason = unavailable_reason() if bwrap is None else None
     if bwrap is not None:
         made = Sandbox(bwrap, limits, first_uid)
         problem = made.check()

@@ -36,7 +36,7 @@ MARKER = "course-sandbox-leftover-7f3a"
 ROOT = Path(grade.__file__).resolve().parents[1]
 
 needs_bubblewrap = pytest.mark.skipif(sandbox.find_bubblewrap() is None,
-                                      reason=f"no sandbox here: {sandbox._why_not()}")
+                                      reason=f"no sandbox here: {sandbox.unavailable_reason()}")
 
 
 def _attacks(paths: dict[str, str], port: int, secret: str) -> dict[str, str]:
@@ -346,7 +346,7 @@ def test_hostile_submissions_as_an_unprivileged_grader():
     else:
         if shutil.which("setpriv") is None:
             pytest.skip("running as root without setpriv (util-linux): cannot become an unprivileged user")
-        visible = sorted({p for p in sandbox._visible_paths() + [str(ROOT)] if p.startswith("/root")})
+        visible = sorted({p for p in sandbox.Sandbox("bwrap").visible() + [str(ROOT)] if p.startswith("/root")})
         command_prefix = _as_unprivileged_user([], visible)
         probe = subprocess.run([*command_prefix, "bwrap", "--unshare-all", "--ro-bind", "/", "/", "true"],
                                capture_output=True, text=True)
@@ -451,20 +451,28 @@ def test_a_sandbox_that_cannot_start_is_found_before_grading(monkeypatch, tmp_pa
     assert "UNSANDBOXED" in capsys.readouterr().err
 
 
+@needs_bubblewrap
 def test_what_enters_the_sandbox_holds_no_graded_case(tmp_path):
-    """The plan a sandbox starts with: the student's own cells and the answers' names, nothing hidden."""
+    """The plan each sandbox starts with: the student's own cells and the answers' names, nothing hidden."""
     name = "05_ray_sphere"
     autograder.build_autograders(tmp_path / "autograder", [name], seed=5, otter_zip=False)
-    specification = grade.load_autograders(tmp_path / "autograder")[name]
-    notebook = nbformat.read(SOLUTIONS_DIR / f"{name}.ipynb", as_version=4)
-    cells, captures, at_end, _ = grade._plan(notebook, specification)
-    plan = sandbox.Sandbox("bwrap").process(None, SOLUTIONS_DIR / f"{name}.ipynb", cells, captures, at_end, 10).plan
-    text = json.dumps(json.loads(plan), ensure_ascii=False)
-    descriptions = [case["description"] for exercise in specification["exercises"]
+    autograders = grade.load_autograders(tmp_path / "autograder")
+    (tmp_path / "submissions" / "solutions").mkdir(parents=True)
+    shutil.copy(SOLUTIONS_DIR / f"{name}.ipynb", tmp_path / "submissions" / "solutions")
+    box = sandbox.choose("bubblewrap")
+    started: list[sandbox.SandboxedProcess] = []
+    make = box.process
+    box.process = lambda *arguments: started.append(make(*arguments)) or started[-1]
+    grade.grade(tmp_path / "submissions", tmp_path / "out", autograders, jobs=1, quiet=True, sandbox=box)
+    (plan,) = [json.loads(process.plan) for process in started]
+    text = json.dumps(plan, ensure_ascii=False)
+    descriptions = [case["description"] for exercise in autograders[name]["exercises"]
                     for case in exercise.get("graded_cases") or []]
     assert len(descriptions) >= 10
     assert not [description for description in descriptions if description in text]
-    assert set(json.loads(plan)) == {"cells", "captures", "at_end", "time_limit", "limits", "uid"}
+    assert set(plan) == {"cells", "captures", "at_end", "time_limit", "limits", "uid"}
+    assert plan["captures"]  # the answers' names are there, e.g. 5.7's visible_distance
+
 
 
 def test_elsewhere_than_linux_the_sandbox_is_unavailable_not_an_import_error():
@@ -516,13 +524,13 @@ def test_as_root_only_an_unprivileged_uid_stops_a_fork_bomb():
     """The kernel ignores RLIMIT_NPROC for root, in or out of bubblewrap's user namespace."""
     bwrap = sandbox.find_bubblewrap()
     view = ["--ro-bind", "/", "/", "--proc", "/proc", "--dev", "/dev", "--die-with-parent"]
-    uid = str(sandbox.Sandbox(bwrap)._take_uid())
+    uid = str(sandbox.SANDBOX_UID)
 
-    as_root = subprocess.run([bwrap, *sandbox._namespace_options(), *view, sys.executable, "-c", _FORK_COUNT,
+    as_root = subprocess.run([bwrap, *sandbox.namespace_options(), *view, sys.executable, "-c", _FORK_COUNT,
                               "stay", "0"], capture_output=True, text=True, timeout=120)
     in_user_namespace = subprocess.run([bwrap, "--unshare-all", "--uid", uid, *view, sys.executable, "-c",
                                         _FORK_COUNT, "stay", "0"], capture_output=True, text=True, timeout=120)
-    dropped = subprocess.run([bwrap, *sandbox._namespace_options(), "--cap-drop", "ALL", "--cap-add", "CAP_SETUID",
+    dropped = subprocess.run([bwrap, *sandbox.namespace_options(), "--cap-drop", "ALL", "--cap-add", "CAP_SETUID",
                               "--cap-add", "CAP_SETGID", *view, sys.executable, "-c", _FORK_COUNT, "drop", uid],
                              capture_output=True, text=True, timeout=120)
     assert int(as_root.stdout) == 100 and int(in_user_namespace.stdout) == 100
