@@ -64,6 +64,8 @@ Submissions are graded ``--jobs`` at a time (default: the number of cores). On
 POSIX systems every process is forked from one server process that has already
 imported NumPy, SymPy and the course (a fresh, empty process for each
 submission that starts in milliseconds); elsewhere each is a new interpreter.
+``--isolation subprocess`` starts each as the command ``python -m course.submission``
+instead, talking over its stdin and stdout only: the process a sandbox wraps.
 ``--docker`` grades with otter-grader's ``otter grade`` in Docker containers
 (one per submission, the course's autograder zips), which is how a course scales
 past one machine; it needs a running Docker daemon and says so when there is none.
@@ -612,7 +614,7 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         How a submission's process starts: forked from the preloaded server (fast; a
         fresh interpreter where the OS cannot fork), or as the command
         :data:`course.submission.COMMAND` talking over its stdin and stdout, which a
-        sandbox can wrap (about 1–2 s more per notebook: the imports).
+        sandbox can wrap (it imports and derives afresh: about 5 s more per notebook).
     sandbox : "auto", "bubblewrap", "none", a course.sandbox.Sandbox or None
         Where each submission runs: ``"auto"`` is :func:`course.sandbox.choose`'s default
         (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed. A
