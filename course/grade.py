@@ -48,6 +48,16 @@ Limits
 * Output a submission prints is dropped: the grader never reads it (a submission
   that prints megabytes, or "TOTAL SCORE: 100/100", changes nothing).
 
+Sandbox
+-------
+Where bubblewrap works (Linux), each submission's process is a fresh interpreter in a
+sandbox of its own instead (:mod:`course.sandbox`, ``--sandbox``): a read-only view of
+only the system, the interpreter and the package; an in-memory folder and ``/tmp``;
+no network; limits on memory, CPU time, processes and file size (``--memory-limit``
+etc.); its own process namespace, so nothing it started outlives it. Without
+bubblewrap grading warns that student code runs unsandboxed; ``--require-sandbox``
+makes that an error.
+
 Parallel and in containers
 --------------------------
 Submissions are graded ``--jobs`` at a time (default: the number of cores). On
@@ -83,6 +93,7 @@ from typing import Any
 
 import nbformat
 
+from course import sandbox as _sandbox
 from course import submission, wire
 from course.points import check_call
 
@@ -98,6 +109,9 @@ TIME_LIMIT = 60.0
 FUNCTION_TIME_LIMIT = 2.0
 #: Seconds between interrupting a submission and ending its process.
 KILL_GRACE = 5.0
+
+#: Seconds a submission's process may take to start before its cells' time runs.
+_STARTUP_LIMIT = 60.0
 
 
 # ======================================================================================
@@ -275,10 +289,13 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
     submission = _Submission(channel, process_id, function_time_limit, backstop)
     captured: dict[str, list] = {}
     last_cell, errors, ended, stopped, started_at = None, [], None, None, None
-    deadline = time.monotonic() + time_limit + KILL_GRACE
+    deadline = time.monotonic() + time_limit + KILL_GRACE + _STARTUP_LIMIT
     while True:
         try:
             message = submission.receive(deadline - time.monotonic())
+            if last_cell is None and isinstance(message, dict) and "cell" in message:
+                # the process has started (a sandbox starts a fresh interpreter): now the cells' time runs
+                deadline = time.monotonic() + time_limit + KILL_GRACE
         except TimeoutError:
             submission.stop(f"the notebook did not stop within {time_limit + KILL_GRACE:g} s")
             ended = f"the time limit of {time_limit:g} s was reached in code cell {last_cell}, and the process did not stop"
@@ -400,7 +417,9 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     shutil.copy(path, Path(workdir) / path.name)
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
-    if limits.get("isolation") == "subprocess":
+    if limits.get("sandbox") is not None:  # a fresh sandbox (course.sandbox) for this submission only
+        process = limits["sandbox"].process(student_end, path, cells, captures, at_end, limits["time"])
+    elif limits.get("isolation") == "subprocess":
         process = _SubprocessSubmission(student_end, cells, captures, at_end, workdir, limits["time"])
     else:
         process = context.Process(target=submission.submission_main, daemon=True,
@@ -423,7 +442,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         # (a function exercise: its graded cases and at most about 40 practice cases)
         cases = sum(len(exercise["graded_cases"]) + 40 for exercise in autograder["exercises"]
                     if exercise.get("graded_cases"))
-        deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60
+        deadline = (time.monotonic() + limits["time"] + 2 * KILL_GRACE + 60 + _STARTUP_LIMIT
                     + cases * limits["function"])
         grader_problem = None
         while True:
@@ -572,7 +591,8 @@ class _Progress:
 
 def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
           time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
-          quiet: bool = False, workroot: Path | None = None, isolation: str = "fork") -> Gradebook:
+          quiet: bool = False, workroot: Path | None = None, isolation: str = "fork",
+          sandbox: Any = "auto") -> Gradebook:
     """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring).
 
     Parameters
@@ -595,6 +615,10 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         fresh interpreter where the OS cannot fork), or as the command
         :data:`course.submission.COMMAND` talking over its stdin and stdout, which a
         sandbox can wrap (it imports and derives afresh: about 5 s more per notebook).
+    sandbox : "auto", "bubblewrap", "none", a course.sandbox.Sandbox or None
+        Where each submission runs: ``"auto"`` is :func:`course.sandbox.choose`'s default
+        (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed. A
+        sandbox starts each submission's process itself (``isolation`` is then not used).
     """
     if time_limit <= 0 or function_time_limit <= 0:
         raise ValueError("the time limits must be positive numbers of seconds")
@@ -606,7 +630,11 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     work = _submissions(submissions)
     jobs = jobs or os.cpu_count() or 1
     context = submission.process_context()
-    limits = {"time": time_limit, "function": function_time_limit, "isolation": isolation}
+    if isinstance(sandbox, str):
+        sandbox = _sandbox.choose(sandbox)
+    if sandbox is not None:
+        sandbox.refuse_to_show(submissions, out)
+    limits = {"time": time_limit, "function": function_time_limit, "isolation": isolation, "sandbox": sandbox}
     book = Gradebook(submissions=len(work))
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
@@ -783,7 +811,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--docker", action="store_true",
                         help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    _sandbox.add_arguments(parser)
     args = parser.parse_args(argv)
+    try:
+        sandbox = None if args.docker else _sandbox.from_arguments(args)
+    except (_sandbox.SandboxUnavailable, ValueError) as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     autograder_dir = args.autograder
     if autograder_dir is None:
         from course import autograder as builder
@@ -797,7 +831,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=args.jobs,
                      time_limit=args.time_limit, function_time_limit=args.function_time_limit,
-                     quiet=args.quiet, isolation=args.isolation)
+                     quiet=args.quiet, isolation=args.isolation, sandbox=sandbox)
     except ValueError as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

@@ -420,7 +420,7 @@ def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, au
         shutil.copy(everyone / student / f"{name}.ipynb", submissions / student)
     out = tmp_path / "out"
     grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
-                function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, isolation="subprocess")
+                function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, isolation="subprocess", sandbox=None)
     assert _score(out, "solutions", "01_point_onto_plane") == 7
     assert _score(out, "exits", "03_perspective") == 1 + 1
     assert _score(out, "endless_function", "01_point_onto_plane") == 7 - 2
