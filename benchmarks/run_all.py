@@ -11,9 +11,9 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-# In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer.
-SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "many_spheres"]
-QUICK = {"ray_sphere", "raytrace", "many_spheres"}
+# In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer, grading.
+SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "many_spheres", "grading"]
+QUICK = {"ray_sphere", "raytrace", "many_spheres", "grading"}
 
 
 def _load(name: str):

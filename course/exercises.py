@@ -63,6 +63,8 @@ from pathlib import Path
 
 import nbformat
 
+from course.points import with_points
+
 __all__ = [
     "ROOT", "SOURCE_DIR", "SOLUTIONS_DIR", "STUDENT_DIR", "MY_EXERCISES_DIR",
     "MarkerError", "MissingFolderError", "EditedNotebookError",
@@ -195,7 +197,7 @@ def _version(source: nbformat.NotebookNode, name: str, student: bool) -> nbforma
         if first.startswith("# "):
             cells[0].source = first + " (solutions)" + ("\n" + rest if rest else "")
     notebook.cells = cells
-    return notebook
+    return with_points(notebook)
 
 
 def student_version(source: nbformat.NotebookNode, name: str = "notebook") -> nbformat.NotebookNode:
@@ -466,6 +468,49 @@ def _resolve_folders(args) -> dict[str, Path]:
     return {name: given[name] if given[name] is not None else defaults[name] for name in defaults}
 
 
+_LECTURER_COMMANDS = ("autograder", "release")
+
+
+def _add_lecturer_commands(commands: argparse._SubParsersAction) -> None:
+    """``autograder OUT/`` and ``release OUT/`` (see :mod:`course.autograder`)."""
+    autograder = commands.add_parser("autograder", help="write an otter-grader autograder and the "
+                                     "student notebook of every set (for course.grade and Gradescope)")
+    autograder.add_argument("out", type=Path, help="folder to write, e.g. autograder/")
+    autograder.add_argument("names", nargs="*", help="sets to build, e.g. 01_point_onto_plane")
+    autograder.add_argument("--seed", type=int, default=None,
+                            help="seed of the graded random cases (default: a fresh secret one)")
+    autograder.add_argument("--no-zip", action="store_true", help="skip the otter-grader zip files")
+    release = commands.add_parser("release", help="write the student release: no solutions, "
+                                  "no hidden tests, no autograder")
+    release.add_argument("out", type=Path, help="an empty or new folder, e.g. release/")
+    release.add_argument("--today", default=None,
+                         help="the date that decides which solutions are released (YYYY-MM-DD)")
+
+
+def _run_lecturer_command(args: argparse.Namespace) -> int:
+    import datetime
+
+    try:
+        from course import autograder
+    except ImportError:
+        print("error: the grading tools (course/autograder.py) are not part of the student release",
+              file=sys.stderr)
+        return 2
+    try:
+        if args.command == "autograder":
+            written = autograder.build_autograders(args.out, args.names, seed=args.seed,
+                                                   otter_zip=not args.no_zip)
+        else:
+            today = datetime.date.fromisoformat(args.today) if args.today else None
+            written = autograder.release(args.out, today=today)
+    except (MarkerError, ValueError, RuntimeError) as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.exercises",
                                      description=__doc__.splitlines()[0])
@@ -483,7 +528,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     copy_command.add_argument("--to", type=Path, help="the folder (default: notebooks/my_exercises)")
     for command in (build_command, check_command, copy_command):
         _folder_arguments(command)
+    _add_lecturer_commands(commands)
     args = parser.parse_args(argv)
+    if args.command in _LECTURER_COMMANDS:
+        return _run_lecturer_command(args)
     folders = _resolve_folders(args)
     try:
         if args.command == "build":

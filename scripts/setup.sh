@@ -23,11 +23,13 @@ declare -A purpose=(
   [libgl1-mesa-dri]="Mesa's software renderer (llvmpipe), the 'GPU' of a headless machine"
   [libgbm1]="the buffers EGL draws into without a display"
   [chromium]="the browser test only (tests/test_browser.py); without it that test is skipped"
+  [bubblewrap]="the sandbox student code runs in while python -m course.grade grades it (lecturers)"
 )
 required_packages=(libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1)
 # OPTIONAL_OS_PACKAGES: installed when run as root, only reported otherwise
 # (`make test` asks for chromium).
-optional_packages=(${OPTIONAL_OS_PACKAGES:-})
+# bubblewrap: the grader's sandbox (tests/test_sandbox.py needs it; grading without it warns).
+optional_packages=(bubblewrap ${OPTIONAL_OS_PACKAGES:-})
 
 is_installed() {
   dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"

@@ -89,7 +89,7 @@ def _tallest_slides(page, screenshot: Path) -> dict[tuple[int, int], dict]:
 
 @pytest.mark.parametrize("notebook", _lecture_notebooks(), ids=lambda path: path.stem)
 def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F811
-    base, token, _ = lab_server  # the server runs on a copy of notebooks/
+    base, token, _served = lab_server
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     committed = notebook.read_bytes()
     context = browser.new_context(viewport=SCREEN)
