@@ -476,8 +476,28 @@ def test_every_exported_page_loads_offline_without_errors(browser, exported_site
                 assert _non_background_fraction(picture) > 0.02, shown
                 assert page.title() != "", shown
             else:
-                page.wait_for_timeout(500)
+                # Once MathJax has typeset: no formula reaches out of its cell, and no cell
+                # runs into the next (a tall output once covered the next paragraph).
+                page.evaluate("() => window.MathJax && MathJax.startup"
+                              " ? MathJax.startup.promise.then(() => true) : true")
+                problems.extend(f"{shown}: {overlap}" for overlap in page.evaluate(_OVERLAPS))
             page.close()
     finally:
         context.close()
     assert problems == []
+
+
+_OVERLAPS = """() => {
+  const found = [];
+  const cells = [...document.querySelectorAll('.jp-Cell')];
+  cells.forEach((cell, i) => {
+    const box = cell.getBoundingClientRect();
+    for (const formula of cell.querySelectorAll('mjx-container')) {
+      const r = formula.getBoundingClientRect();
+      if (r.height > 0 && r.bottom > box.bottom + 2) found.push(`a formula reaches out of cell ${i}`);
+    }
+    if (i + 1 < cells.length && box.bottom > cells[i + 1].getBoundingClientRect().top + 2)
+      found.push(`cell ${i} runs into cell ${i + 1}`);
+  });
+  return found;
+}"""
