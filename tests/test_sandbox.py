@@ -15,6 +15,7 @@ import hashlib
 import json
 import os
 import shutil
+import stat
 import socket
 import subprocess
 import sys
@@ -326,12 +327,29 @@ def test_without_the_sandbox_the_same_attack_succeeds(tmp_path):
 # --------------------------------------------------------------------------------------
 
 
+def _closed_folder(path: str) -> Path | None:
+    """The outermost folder above ``path`` that other users cannot pass (no o+x), if any."""
+    for parent in reversed(Path(path).parents):
+        if parent != Path("/") and not os.stat(parent).st_mode & stat.S_IXOTH:
+            return parent
+    return None
+
+
 def _as_unprivileged_user(command: list[str], visible: list[str]) -> list[str]:
-    """``command`` run as uid 65534 (root only): the interpreter's folders made reachable first."""
-    outer = ["bwrap", "--dev-bind", "/", "/", "--tmpfs", "/root"]
+    """``command`` run as uid 65534 (root only), with ``visible`` made reachable first.
+
+    A folder that other users cannot pass (/root, or a checkout cloned into a 0700
+    mktemp folder) is replaced by an empty one; the folders down to each visible path
+    are made passable in it, and the path itself is bound read-only.
+    """
+    outer = ["bwrap", "--dev-bind", "/", "/"]
+    for closed in sorted({str(_closed_folder(path)) for path in visible}):
+        outer += ["--tmpfs", closed]
     for path in visible:
-        for parent in reversed(Path(path).parents[:-2]):  # below /root, made passable
-            outer += ["--perms", "0755", "--dir", str(parent)]
+        closed = _closed_folder(path)
+        for parent in reversed(Path(path).parents):
+            if parent != closed and closed in parent.parents:
+                outer += ["--perms", "0755", "--dir", str(parent)]
         outer += ["--ro-bind", path, path]
     return [*outer, "setpriv", "--reuid", "65534", "--regid", "65534", "--clear-groups", "--", *command]
 
@@ -346,7 +364,8 @@ def test_hostile_submissions_as_an_unprivileged_grader():
     else:
         if shutil.which("setpriv") is None:
             pytest.skip("running as root without setpriv (util-linux): cannot become an unprivileged user")
-        visible = sorted({p for p in sandbox.Sandbox("bwrap").visible() + [str(ROOT)] if p.startswith("/root")})
+        visible = sorted({p for p in sandbox.Sandbox("bwrap").visible() + [str(ROOT)]
+                          if _closed_folder(p) is not None})
         command_prefix = _as_unprivileged_user([], visible)
         probe = subprocess.run([*command_prefix, "bwrap", "--unshare-all", "--ro-bind", "/", "/", "true"],
                                capture_output=True, text=True)
