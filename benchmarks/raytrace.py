@@ -75,6 +75,8 @@ class PurePythonTracer:
     It follows the same rules as course.raytrace (nearest hit with t > 0, the Ray
     Tracing Gems roots, Lambert with ambient, shadow rays started ``shadow_offset`` off
     the surface, one mirror bounce, checkerboard planes), written out again per ray.
+    With ``shadow_offset = None`` the step of a hit P = o + t·d̂ on surface k is
+    SPAWN_OFFSET_ULPS·2⁻⁵²·(max|o| + t + s_k), s_k = max|centre| + r or |D|/|n|.
     """
 
     def __init__(self, scene: rt.Scene, width: int, height: int):
@@ -96,7 +98,9 @@ class PurePythonTracer:
         self.intensity = float(scene.light.intensity)
         self.ambient = float(scene.ambient)
         self.background = tuple(map(float, scene.background))
-        self.offset = float(scene.shadow_offset)
+        self.offset = None if scene.shadow_offset is None else float(scene.shadow_offset)
+        self.sizes = ([max(abs(c) for c in centre) + r for centre, r in self.spheres]
+                      + [abs(D) / math.sqrt(_dot(normal, normal)) for normal, D, _ in self.planes])
 
     def direction(self, row: int, col: int):
         across = ((col + 0.5) / self.width - 0.5) * self.screen_width
@@ -178,8 +182,12 @@ class PurePythonTracer:
         to_light = _sub(self.light, P)
         cosine = _dot(n, to_light) / math.sqrt(_dot(to_light, to_light))
         brightness = 0.0
+        if self.offset is None:
+            step = rt.SPAWN_OFFSET_ULPS * 2.0 ** -52 * (max(abs(c) for c in origin) + t + self.sizes[k])
+        else:
+            step = self.offset
         if cosine > 0:
-            start = _along(P, self.offset, n)
+            start = _along(P, step, n)
             towards = _sub(self.light, start)
             distance = math.sqrt(_dot(towards, towards))
             if not self.blocked(start, _unit(towards), distance):
@@ -189,7 +197,7 @@ class PurePythonTracer:
         mirror = float(self.surfaces[k].mirror)
         if bounce and mirror > 0:
             reflected = _along(d, -2.0 * _dot(d, n), n)
-            seen = self.shade(_along(P, self.offset, n), reflected, bounce=False)
+            seen = self.shade(_along(P, step, n), reflected, bounce=False)
             colour = tuple((1.0 - mirror) * c + mirror * s for c, s in zip(colour, seen))
         return tuple(min(1.0, max(0.0, c)) for c in colour)
 

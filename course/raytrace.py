@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from course import validate
 from course.culling import SphereClusters, candidate_pairs, cluster_spheres, pairs_near_rays
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
-from course.tolerances import TOL
+from course.tolerances import EPS, TOL
 
 __all__ = [
     "Sphere",
@@ -60,6 +60,7 @@ __all__ = [
     "render",
     "subpixel_positions",
     "MAX_SAMPLES",
+    "SPAWN_OFFSET_ULPS",
 ]
 
 Colour = tuple[float, float, float]
@@ -161,13 +162,19 @@ class Scene:
         shadows are dark but not black.
     background : (red, green, blue)
         The colour of a ray that hits nothing.
-    shadow_offset : float
-        How far (in scene units) a shadow ray or a mirror ray starts off the surface,
-        along the normal. A hit point computed in float64 lies off the surface by
-        rounding, ~1e-16 times its distance from the origin; a ray started there
-        can hit its own surface at t ≈ 1e-16 and shadow it ("shadow acne").
-        1e-6 is far above that rounding for any scene smaller than ~10⁸ units and far
-        below anything visible. Set it to 0 to see the acne.
+    shadow_offset : float or None
+        How far a shadow ray or a mirror ray starts off the surface, along the normal
+        n̂ at the hit P. A hit point computed in float64 lies off its surface by
+        rounding, a few ulp of the numbers it was computed from; a ray started exactly
+        at P can hit its own surface at t ≈ 0 and shadow it ("shadow acne").
+        None (the default) picks the step for each hit from those numbers (see
+        :data:`SPAWN_OFFSET_ULPS`): that many ulp of the largest of them,
+        far above the rounding and far below anything visible at every scale the ray
+        tracer accepts (:data:`SCENE_SIZE_LIMITS`), so that the picture of k·scene is the
+        picture of scene. A fixed absolute step cannot do both: 10⁻⁶, the old default,
+        is a visible gap in a scene 10⁻⁶ across, and below the rounding of a scene
+        10⁹ across. A number is a fixed distance in scene units, the same for every
+        hit; 0 shows the acne.
     """
 
     camera: Camera
@@ -176,7 +183,7 @@ class Scene:
     planes: list[PlaneSurface] = dataclasses.field(default_factory=list)
     ambient: float = 0.15
     background: Colour = (0.62, 0.75, 0.92)
-    shadow_offset: float = 1e-6
+    shadow_offset: float | None = None
 
 
 def lecture_scene() -> Scene:
@@ -236,7 +243,9 @@ def many_spheres_scene(count: int, seed: int = 0) -> Scene:
 #: The largest |coordinate|, radius or screen width a scene may have, and the smallest
 #: scene size: the squares |f|² and r² of the ray–sphere quadratic must stay inside float64
 #: (10³⁰⁸), so a scene of size beyond 10¹⁵⁰ (or entirely below 10⁻¹⁵⁰) cannot be traced
-#: right. Scale such a scene instead: the picture of k·scene is the picture of scene.
+#: right. Scale such a scene instead: within the limits the picture of k·scene is the
+#: picture of scene (the default shadow offset follows the scale: SPAWN_OFFSET_ULPS), except
+#: where the checkerboard is finer than a pixel (tests/test_raytrace_scale.py).
 SCENE_SIZE_LIMITS = (1e-150, 1e150)
 
 
@@ -297,7 +306,8 @@ def check_scene(scene: Scene) -> None:
     validate.non_negative(scene.light.intensity, "light.intensity")
     validate.fraction(scene.ambient, "ambient")
     validate.colour(scene.background, "background")
-    validate.non_negative(scene.shadow_offset, "shadow_offset", " (it is a distance)")
+    if scene.shadow_offset is not None:
+        validate.non_negative(scene.shadow_offset, "shadow_offset", " (it is a distance, or None)")
     # The camera is checked too, but only after the scene's size: a camera ~10⁻²⁰⁰ from
     # its screen in a scene of size 10⁻²⁰⁰ is not "on" it, and the limit is the reason.
     validate.point(scene.camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
@@ -458,8 +468,11 @@ class _Packed(NamedTuple):
     intensity: float
     ambient: float
     background: NDArray[np.float64]
-    offset: float
+    offset: float | None             # Scene.shadow_offset: None = per hit (spawn_offsets)
     clusters: SphereClusters | None  # groups of neighbouring spheres, for mirror rays
+    # Per object k (and 0 for "no hit"): the size of the numbers its intersection test
+    # works with, max|h|, |k|, |l| + r for a sphere and |D|/|n| for a plane (_spawn_offsets).
+    surface_sizes: NDArray[np.float64]  # (K + 1,)
 
 
 def _pack(scene: Scene) -> _Packed:
@@ -488,8 +501,19 @@ def _pack(scene: Scene) -> _Packed:
     return _Packed(centres, radii, plane_normals, plane_D, plane_unit_normals, colours, mirrors,
                    normal_centres, normal_scales, flat_normals, checkers, np.asarray(scene.light.position, dtype=float),
                    float(scene.light.intensity), float(scene.ambient),
-                   np.asarray(scene.background, dtype=float), float(scene.shadow_offset),
-                   cluster_spheres(centres, radii) if len(radii) >= CULL_FROM_SPHERES else None)
+                   np.asarray(scene.background, dtype=float),
+                   None if scene.shadow_offset is None else float(scene.shadow_offset),
+                   cluster_spheres(centres, radii) if len(radii) >= CULL_FROM_SPHERES else None,
+                   _surface_sizes(centres, radii, plane_normals, plane_D))
+
+
+def _surface_sizes(centres, radii, plane_normals, plane_D) -> NDArray[np.float64]:
+    """max(|h|, |k|, |l|) + r per sphere, |D|/|n| per plane, then 0 for "no hit"."""
+    sphere_sizes = np.max(np.abs(centres), axis=1, initial=0.0) + radii
+    # hypot, not the square root of a sum of squares: (A, B, C) may be 10²⁰⁰ long.
+    plane_sizes = np.abs(plane_D) / np.hypot(np.hypot(plane_normals[:, 0], plane_normals[:, 1]),
+                                             plane_normals[:, 2])
+    return np.concatenate([sphere_sizes, plane_sizes, [0.0]])
 
 
 def _plane_basis(unit_normal: NDArray[np.float64]):
@@ -686,13 +710,40 @@ def _blocked(packed: _Packed, origins, directions, distances, accelerate: bool =
     return blocked
 
 
+#: The automatic shadow offset (``Scene.shadow_offset = None``), in units of EPS = 2⁻⁵²:
+#: a shadow or mirror ray from the hit P = o + t·v̂ on object k starts at P + ε·n̂ with
+#:
+#:     ε = SPAWN_OFFSET_ULPS · EPS · (max|o| + t + s_k),
+#:
+#: s_k = max(|h|, |k|, |l|) + r for a sphere and |D|/|n| for a plane. Why these numbers:
+#: rounding puts P off its surface by a few EPS times max|o| + t (the multiply and the add
+#: of o + t·v̂; the error of t itself moves P mostly along the ray, its part off the
+#: surface is again about EPS·t), and the new ray's own test against that surface,
+#: |f| − r with f = P − (h, k, l) or n·P + D, errs by a few EPS times max|P| + s_k ≤
+#: max|o| + t + s_k. Measured (tests/test_raytrace_scale.py's scenes, scaled by 10⁻¹⁴⁰ to
+#: 10⁶ and moved by 10⁹): 2 is the smallest factor without acne; 32 leaves a 16-fold
+#: margin. The step stays 7·10⁻¹⁵ of the numbers involved, so it is far below a pixel at
+#: every scale the ray tracer accepts and k·scene gives the picture of scene; a larger
+#: factor is not safer: with 1024, reflections in a scene moved by 10⁶ already changed
+#: colour by more than 10⁻⁶.
+#: pbrt-v4 bounds the same rounding per coordinate (an error box around P) and starts
+#: the ray outside it; one bound per hit is the same idea, a little wider.
+SPAWN_OFFSET_ULPS = 32.0
+
+
+def _spawn_offsets(packed: _Packed, origins, t, index):
+    """ε of SPAWN_OFFSET_ULPS for each hit P = origin + t·v̂ on object ``index``, shape (n,)."""
+    origin_size = np.max(np.abs(origins), axis=0)
+    return (SPAWN_OFFSET_ULPS * EPS) * (origin_size + np.abs(t) + np.take(packed.surface_sizes, index))
+
+
 def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None = None):
     """Whether the light is hidden from each point: the shadow ray test.
 
-    A shadow ray starts at P + offset·n̂ (P the hit point, n̂ the normal facing the
+    A shadow ray starts at P + ε·n̂ (P the hit point, n̂ the normal facing the
     light) and goes towards the light; the point is in shadow when the ray meets an
-    object before the light. With offset = 0 the ray can meet its own surface at
-    t ≈ 10⁻¹⁶ because P is off the surface by rounding: shadow acne.
+    object before the light. With ε = 0 the ray can meet its own surface at
+    t ≈ 0 because P is off the surface by rounding: shadow acne.
 
     Parameters
     ----------
@@ -701,7 +752,11 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
     normals : (3,) or (N, 3) float or None
         The normals (normalised here); None starts the rays at the points themselves.
     offset : float or None
-        None uses ``scene.shadow_offset``.
+        A fixed distance in scene units; None uses ``scene.shadow_offset``, and where that
+        is None too, ε = SPAWN_OFFSET_ULPS·EPS·(max|P| + s) for each point P, s the largest
+        surface size of the scene (max(|h|, |k|, |l|) + r of a sphere, |D|/|n| of a plane):
+        the rule of :data:`SPAWN_OFFSET_ULPS` for a ray from P itself (o = P, t = 0) and,
+        since the surface P lies on is not known here, the largest surface.
 
     Returns
     -------
@@ -718,6 +773,9 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
         if point_rows.single and not normal_rows.single:
             origins = np.broadcast_to(origins, (3, count))
         step = packed.offset if offset is None else offset
+        if step is None:
+            step = (SPAWN_OFFSET_ULPS * EPS) * (np.max(np.abs(origins), axis=0)
+                                                + float(np.max(packed.surface_sizes)))
         origins = origins + step * normal_rows.broadcast(count).T
     to_light = packed.light[:, None] - origins
     distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
@@ -759,9 +817,12 @@ def _albedo(packed: _Packed, points, index):
     return colours
 
 
-def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float,
+def _shade(packed: _Packed, points, normals, index, shadows: bool, offset,
            accelerate: bool = True):
-    """Lambert: colour·(ambient + (1 − ambient)·intensity·max(0, n̂·l̂)), 0 in shadow."""
+    """Lambert: colour·(ambient + (1 − ambient)·intensity·max(0, n̂·l̂)), 0 in shadow.
+
+    ``offset`` is the step ε off the surface: one distance, or one per ray (n,).
+    """
     to_light = packed.light[:, None] - points
     distances = np.sqrt(np.einsum("ij,ij->j", to_light, to_light))
     to_light /= distances
@@ -770,7 +831,8 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float
     brightness = np.where(hit & (cosine > 0), cosine, 0.0)
     lit = np.flatnonzero(brightness > 0)
     if shadows and lit.size:
-        origins = _columns(points, lit) + offset * _columns(normals, lit)
+        step = offset if np.ndim(offset) == 0 else np.take(offset, lit)
+        origins = _columns(points, lit) + step * _columns(normals, lit)
         shadow_to_light = packed.light[:, None] - origins
         shadow_distances = np.sqrt(np.einsum("ij,ij->j", shadow_to_light, shadow_to_light))
         blocked = _blocked(packed, origins, shadow_to_light / shadow_distances, shadow_distances,
@@ -781,12 +843,14 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset: float
     return np.where(hit, shaded, packed.background[:, None])
 
 
-def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool, offset: float,
-                 accelerate: bool = True):
-    """The colour seen along each ray, shape (3, n)."""
+def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool,
+                 offset: float | None, accelerate: bool = True):
+    """The colour seen along each ray, shape (3, n); offset None = ε per hit (SPAWN_OFFSET_ULPS)."""
     t, index = _nearest(packed, origins, directions, 0.0, accelerate)
-    points, normals = _surface(packed, origins, directions, np.where(index >= 0, t, 0.0), index)
-    colour = _shade(packed, points, normals, index, shadows, offset, accelerate)
+    t_hit = np.where(index >= 0, t, 0.0)
+    points, normals = _surface(packed, origins, directions, t_hit, index)
+    step = _spawn_offsets(packed, origins, t_hit, index) if offset is None else offset
+    colour = _shade(packed, points, normals, index, shadows, step, accelerate)
     if bounce:
         mirror = packed.mirrors[index]
         rows = np.flatnonzero(mirror > 0)
@@ -795,7 +859,7 @@ def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bo
             d = _columns(directions, rows)
             n = _columns(normals, rows)
             reflected = d - 2.0 * np.einsum("ij,ij->j", d, n) * n
-            start = _columns(points, rows) + offset * n
+            start = _columns(points, rows) + (step if offset is not None else step[rows]) * n
             seen = _render_rays(packed, start, reflected, shadows, False, offset, accelerate)
             weight = mirror[rows]
             for axis in range(3):
@@ -944,7 +1008,9 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     bounce : bool
         Follow one mirror bounce from surfaces with ``mirror > 0``.
     shadow_offset : float or None
-        Overrides ``scene.shadow_offset`` (0 shows shadow acne).
+        A fixed distance in scene units that overrides ``scene.shadow_offset`` for every
+        hit (0 shows shadow acne); None takes ``scene.shadow_offset``, whose default None
+        picks the step per hit from the scene's own numbers (:data:`SPAWN_OFFSET_ULPS`).
     tile_rays : int
         About how many rays are traced at once; bounds the memory used.
     workers : int
@@ -968,7 +1034,7 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     packed = _pack(scene)
     width, height = validate.image_size(width, height)
     offset = (packed.offset if shadow_offset is None
-              else validate.non_negative(shadow_offset, "shadow_offset", " (it is a distance)"))
+              else validate.non_negative(shadow_offset, "shadow_offset", " (it is a distance, or None)"))
     validate.instance(shadows, (bool, np.bool_), "shadows", "True or False")
     validate.instance(bounce, (bool, np.bool_), "bounce", "True or False")
     tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)

@@ -380,6 +380,8 @@ def _scene_battery():
         for bad_name, bad_value in KINDS[kind].items():
             if field == "planes[0].checker" and bad_name == "None":
                 continue  # None is a plain plane, no checkerboard
+            if field == "shadow_offset" and bad_name == "None":
+                continue  # None is the automatic offset, scaled to each hit
             yield pytest.param(change, bad_value, field, id=f"{field}-{bad_name}")
 
 
