@@ -167,14 +167,14 @@ class Scene:
         n̂ at the hit P. A hit point computed in float64 lies off its surface by
         rounding, a few ulp of the numbers it was computed from; a ray started exactly
         at P can hit its own surface at t ≈ 0 and shadow it ("shadow acne").
-        None (the default) picks the step for each hit from those numbers (see
-        :data:`SPAWN_OFFSET_ULPS`): that many ulp of the largest of them,
-        far above the rounding and far below anything visible at every scale the ray
-        tracer accepts (:data:`SCENE_SIZE_LIMITS`), so that the picture of k·scene is the
-        picture of scene. A fixed absolute step cannot do both: 10⁻⁶, the old default,
-        is a visible gap in a scene 10⁻⁶ across, and below the rounding of a scene
-        10⁹ across. A number is a fixed distance in scene units, the same for every
-        hit; 0 shows the acne.
+        None (the default) picks the step for each hit from those numbers:
+        :data:`SPAWN_OFFSET_ULPS` times EPS times their size, far above the rounding
+        and far below anything visible at every scale the ray tracer accepts
+        (:data:`SCENE_SIZE_LIMITS`), so that the picture of k·scene is the picture of
+        scene. A fixed step cannot do both: 10⁻⁶, the old default, is a visible gap in
+        a scene 10⁻⁶ across, and no larger than the rounding in a scene 10⁹ across. A
+        number is such a fixed distance in scene units, the same for every hit; 0 shows
+        the acne.
     """
 
     camera: Camera
@@ -468,7 +468,7 @@ class _Packed(NamedTuple):
     intensity: float
     ambient: float
     background: NDArray[np.float64]
-    offset: float | None             # Scene.shadow_offset: None = per hit (spawn_offsets)
+    offset: float | None             # Scene.shadow_offset: None = per hit (_spawn_offsets)
     clusters: SphereClusters | None  # groups of neighbouring spheres, for mirror rays
     # Per object k (and 0 for "no hit"): the size of the numbers its intersection test
     # works with, max|h|, |k|, |l| + r for a sphere and |D|/|n| for a plane (_spawn_offsets).
@@ -720,12 +720,13 @@ def _blocked(packed: _Packed, origins, directions, distances, accelerate: bool =
 #: of o + t·v̂; the error of t itself moves P mostly along the ray, its part off the
 #: surface is again about EPS·t), and the new ray's own test against that surface,
 #: |f| − r with f = P − (h, k, l) or n·P + D, errs by a few EPS times max|P| + s_k ≤
-#: max|o| + t + s_k. Measured (tests/test_raytrace_scale.py's scenes, scaled by 10⁻¹⁴⁰ to
-#: 10⁶ and moved by 10⁹): 2 is the smallest factor without acne; 32 leaves a 16-fold
-#: margin. The step stays 7·10⁻¹⁵ of the numbers involved, so it is far below a pixel at
-#: every scale the ray tracer accepts and k·scene gives the picture of scene; a larger
-#: factor is not safer: with 1024, reflections in a scene moved by 10⁶ already changed
-#: colour by more than 10⁻⁶.
+#: max|o| + t + s_k. Measured on the three scenes of tests/test_raytrace_scale.py, scaled
+#: by 10⁻¹⁴⁰, 10⁻⁶, 1 and 10⁶ and moved by 10⁶: a factor of 1 still left acne at a few
+#: pixels, 2 none; 32 leaves a 16-fold margin. The step is then 7·10⁻¹⁵ of the numbers
+#: involved, far below a pixel at every scale the ray tracer accepts (unless a pixel is
+#: itself as small as 10⁻¹⁴ of those numbers), so k·scene gives the picture of scene. A
+#: larger factor is not safer: with 1024, reflections in a scene moved by 10⁶ already
+#: changed colour by more than 10⁻⁶.
 #: pbrt-v4 bounds the same rounding per coordinate (an error box around P) and starts
 #: the ray outside it; one bound per hit is the same idea, a little wider.
 SPAWN_OFFSET_ULPS = 32.0
