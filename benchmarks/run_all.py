@@ -12,8 +12,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 # In the order a reader meets them: start-up, the lecture's kernel, the explorers, the tracer, grading.
-SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "many_spheres", "grading"]
-QUICK = {"ray_sphere", "raytrace", "many_spheres", "grading"}
+SCRIPTS = ["startup", "ray_sphere", "interactive", "raytrace", "many_spheres", "raytrace_profile",
+           "grading"]
+QUICK = {"ray_sphere", "raytrace", "many_spheres", "raytrace_profile", "grading"}
 
 
 def _load(name: str):
