@@ -115,7 +115,7 @@ PASSES = [
     ("culling: mirror rays", "course.culling.pairs_near_rays"),
     ("mirror rays: shading + shadow rays", "what a mirror shows, its shadow rays and their culling"),
     ("mirror rays: reflect and mix", "r̂ = v̂ − 2(v̂·n̂)n̂, and the colours mixed"),
-    ("image assembly", "tiles written into the image, clip to [0, 1], the allocator hint"),
+    ("image assembly", "tiles written into the image, clip to [0, 1], and all time outside the passes above"),
 ]
 
 
