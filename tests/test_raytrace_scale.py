@@ -4,7 +4,8 @@ Every length of a scene (camera E, its screen's D and width, the light, the cent
 (h, k, l) and radii r, the planes' D, the checker squares) is multiplied by k, or every
 point moved by T; the picture must stay the same pixel for pixel. Before the shadow
 offset followed the scene (an absolute 10⁻⁶), scaling the lecture scene by 10⁻⁶ changed
-4.5 % of a 640×360 picture: shadow rays started a visible distance off the surface.
+8,245 of the 199,292 pixels of the 640×360 picture that this test compares: shadow and
+mirror rays started a visible distance off the surface.
 
 **Which pixels are compared.** One ray per pixel (no supersampling) samples the checkerboard
 at one point of the pixel. Where a checker line runs between the rays of two neighbouring
@@ -27,6 +28,7 @@ the parity twice. Every other pixel must agree to 10⁻⁶ in each of red, green
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
@@ -169,27 +171,39 @@ def mismatches(scene: rt.Scene, other: rt.Scene, width: int, height: int, **opti
     return int(np.count_nonzero(differ & ~left_out)), int(np.count_nonzero(left_out)), width * height
 
 
-_REFERENCE_CACHE: dict = {}
-
-
 def _case(name):
     build, (width, height) = SCENES[name]
     return build(), width, height
 
 
+@functools.lru_cache(maxsize=None)
+def _reference(name):
+    """The original scene's picture and excluded pixels, computed once per scene."""
+    scene, width, height = _case(name)
+    return rt.render(scene, width, height), excluded_pixels(scene, width, height)
+
+
+def _changed_pixels(name, other: rt.Scene):
+    """(compared pixels that differ, excluded pixels, all pixels) for a transformed scene."""
+    _, width, height = _case(name)
+    image, left_out = _reference(name)
+    differ = np.max(np.abs(rt.render(other, width, height) - image), axis=-1) > SAME_COLOUR
+    return int(np.count_nonzero(differ & ~left_out)), int(np.count_nonzero(left_out)), width * height
+
+
 @pytest.mark.parametrize("k", SCALES + EXTREME_SCALES, ids=lambda k: f"k={k:g}")
 @pytest.mark.parametrize("name", list(SCENES))
 def test_a_scaled_scene_gives_the_same_picture(name, k):
-    scene, width, height = _case(name)
-    differ, left_out, pixels = mismatches(scene, transformed(scene, k=k), width, height)
+    scene, _, _ = _case(name)
+    differ, left_out, pixels = _changed_pixels(name, transformed(scene, k=k))
     assert left_out < pixels / 3, "the exclusion rule must leave most of the picture compared"
     assert differ == 0, f"{differ} of {pixels - left_out} compared pixels differ at scale {k:g}"
 
 
 @pytest.mark.parametrize("name", list(SCENES))
 def test_a_moved_scene_gives_the_same_picture(name):
-    scene, width, height = _case(name)
-    differ, left_out, pixels = mismatches(scene, transformed(scene, shift=SHIFT), width, height)
+    scene, _, _ = _case(name)
+    differ, left_out, pixels = _changed_pixels(name, transformed(scene, shift=SHIFT))
     assert left_out < pixels / 3
     assert differ == 0, f"{differ} of {pixels - left_out} compared pixels differ when moved by 10⁶"
 
