@@ -6,7 +6,7 @@ it is a script, not a test, and asserts nothing:
     .venv/bin/python benchmarks/raytrace_profile.py            # 1920×1080, several minutes
     .venv/bin/python benchmarks/raytrace_profile.py --quick    # 640×360, up to 1000 spheres
 
-It prints three things, all from one run:
+It prints four things, all from one run:
 
 1. **A per-pass profile** of ``course.raytrace.render`` (shadows and one mirror bounce) for
    the lecture scene, 1000 random spheres and the RTIOW cover scene: the time spent in
@@ -22,7 +22,11 @@ It prints three things, all from one run:
    ``numeric.intersect_ray_sphere`` on one sphere (``benchmarks/ray_sphere.py``). Each time
    is the best of N interleaved runs, printed with its spread (worst − best)/best and the
    process's CPU time (on a shared machine the CPU time is the steadier measure).
-3. The machine's load at the start and the end, because wall times on a loaded machine
+3. ``render`` with a sphere far larger than the others in a sphere group of its own
+   (``culling.cluster_spheres``, now) against grouped with its neighbours (before), on the
+   RTIOW cover and on 1000 random spheres, interleaved in the same run, and whether the
+   images are identical.
+4. The machine's load at the start and the end, because wall times on a loaded machine
    grow with what else runs.
 
 The RTIOW cover scene is the final picture of Peter Shirley's "Ray Tracing in One Weekend":
@@ -319,6 +323,38 @@ def against_embree(name: str, scene: rt.Scene, width: int, height: int, repeats:
     return result
 
 
+def large_sphere_grouping(width: int, height: int, repeats: int, scenes):
+    """render with the large spheres in groups of their own (now) and grouped (before).
+
+    ``culling.cluster_spheres(..., alone_above=None)`` is the grouping before a sphere far
+    larger than the others got a group of its own; both run interleaved in this process.
+    """
+    import functools
+
+    from course import culling
+
+    grouped = functools.partial(culling.cluster_spheres, alone_above=None)
+    print(f"\nlarge spheres in groups of their own (now) vs grouped with their neighbours "
+          f"(before), render {width}×{height}, interleaved, best of {repeats}:")
+    for name, scene in scenes:
+        images = {}
+
+        def render(before: bool):
+            rt.cluster_spheres = grouped if before else culling.cluster_spheres
+            try:
+                images[before] = rt.render(scene, width, height)
+            finally:
+                rt.cluster_spheres = culling.cluster_spheres
+
+        result = interleaved({"before": lambda: render(True), "now": lambda: render(False)}, repeats)
+        before, now = result["before"], result["now"]
+        same = np.array_equal(images[True], images[False])
+        print(f"  {name}: before {before[0]:.3f} s (±{before[1]:.0%}, CPU {before[2]:.3f} s), "
+              f"now {now[0]:.3f} s (±{now[1]:.0%}, CPU {now[2]:.3f} s): before/now "
+              f"{before[0] / now[0]:.2f}× wall, {before[2] / now[2]:.2f}× CPU; "
+              f"images {'identical' if same else 'DIFFERENT'}", flush=True)
+
+
 def one_sphere_kernel(width: int, height: int, repeats: int):
     path = Path(__file__).resolve().parent / "ray_sphere.py"
     specification = importlib.util.spec_from_file_location("benchmark_ray_sphere", path)
@@ -335,6 +371,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="N for the RTIOW cover's renders (default: 1 at 1920×1080, else N)")
     parser.add_argument("--skip-profile", action="store_true")
     parser.add_argument("--skip-embree", action="store_true")
+    parser.add_argument("--skip-grouping", action="store_true")
     args = parser.parse_args(argv)
     width, height = (640, 360) if args.quick else (1920, 1080)
     counts = [1, 100, 1000] if args.quick else [1, 100, 1000, 10000]
@@ -386,6 +423,10 @@ def main(argv: list[str] | None = None) -> int:
             growth = [f"n^{math.log(by_n[b] / by_n[a]) / math.log(b / a):.2f} ({a}→{b})"
                       for a, b in zip(counts[1:-1], counts[2:])]
             print("growth of trace: " + ", ".join(growth))
+    if not args.skip_grouping:
+        large_sphere_grouping(width, height, slow_repeats + 1,
+                              [("RTIOW cover", rtiow_cover_scene()),
+                               ("1000 random spheres (no large sphere)", rt.many_spheres_scene(1000))])
     load_end = os.getloadavg()
     print(f"\nload average {load_start[0]:.1f} at the start, {load_end[0]:.1f} at the end "
           f"({os.cpu_count()} cores): measured under that load")

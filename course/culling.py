@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from course.tolerances import TOL
 
 __all__ = [
-    "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
+    "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
     "candidate_pairs", "cluster_spheres", "pairs_near_rays",
 ]
 
@@ -256,16 +256,30 @@ class SphereClusters(NamedTuple):
 #: Spheres per group of :func:`cluster_spheres`: about √S for a thousand spheres.
 SPHERES_PER_CLUSTER = 32
 
+#: A sphere whose radius is more than this many times the median radius gets a group of
+#: its own in :func:`cluster_spheres`: a group's bound is at least as large as its largest
+#: sphere, so a ground sphere of radius 1000 among spheres of radius 0.2 would make every
+#: ray "near" the 30 small spheres grouped with it.
+LARGE_SPHERE_RATIO = 10.0
+
 
 def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
-                    per_cluster: int = SPHERES_PER_CLUSTER) -> SphereClusters:
+                    per_cluster: int = SPHERES_PER_CLUSTER,
+                    alone_above: float | None = LARGE_SPHERE_RATIO) -> SphereClusters:
     """Group the spheres by halving the set along its longest side until groups are small.
 
     This is the top of a bounding-volume hierarchy, cut off after a few levels: a ray
-    that misses a group's bounding sphere misses all its spheres.
+    that misses a group's bounding sphere misses all its spheres. A sphere of radius
+    above ``alone_above`` times the median radius is a group of its own (its bound is the
+    sphere itself); None groups every sphere with its neighbours.
     """
-    groups = [np.arange(len(radii))]
+    everyone = np.arange(len(radii))
     done = []
+    if alone_above is not None and len(radii):
+        large = radii > alone_above * np.median(radii)
+        done = [np.array([k]) for k in np.flatnonzero(large)]
+        everyone = everyone[~large]
+    groups = [everyone] if len(everyone) else []
     while groups:
         group = groups.pop()
         if len(group) <= per_cluster:
