@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import nbformat
 
-    from course import autograder, grade
+    from course.grading import autograder, batch
     from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
 
     with tempfile.TemporaryDirectory(prefix="grading-benchmark-") as scratch:
@@ -74,16 +74,16 @@ def main(argv: list[str] | None = None) -> int:
                 notebook.cells = [cell for cell in notebook.cells
                                   if "hidden-tests" not in cell.get("metadata", {}).get("tags", [])]
                 nbformat.write(notebook, folder / path.name)
-        autograders = grade.load_autograders(scratch / "autograder")
+        autograders = batch.load_autograders(scratch / "autograder")
         # the server process starts (and imports NumPy, SymPy, the course) once per batch
-        book = grade.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
+        book = batch.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
                            isolation=args.isolation, sandbox=None)
         timings = book.timings
-        # the same class, each submission in a fresh bubblewrap sandbox (course.sandbox)
-        from course import sandbox as sandboxes
+        # the same class, each submission in a fresh bubblewrap sandbox (course.grading.sandbox)
+        from course.grading import sandbox as sandboxes
         box = sandboxes.choose("auto")
         if box is not None:
-            boxed = grade.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
+            boxed = batch.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
                                 sandbox=box)
             boxed_timings = boxed.timings
         per_minute = book.submissions / book.seconds * 60
@@ -91,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
 
     import subprocess
     server = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import course._grading_server"], check=True, cwd=ROOT)
+    subprocess.run([sys.executable, "-c", "import course.grading._server"], check=True, cwd=ROOT)
     server = time.perf_counter() - server
 
     starts = [start for _, _, start, _ in timings]

@@ -472,7 +472,7 @@ _LECTURER_COMMANDS = ("autograder", "release")
 
 
 def _add_lecturer_commands(commands: argparse._SubParsersAction) -> None:
-    """``autograder OUT/`` and ``release OUT/`` (see :mod:`course.autograder`)."""
+    """``autograder OUT/`` and ``release OUT/`` (see :mod:`course.grading.autograder`)."""
     autograder = commands.add_parser("autograder", help="write an otter-grader autograder and the "
                                      "student notebook of every set (for course.grade and Gradescope)")
     autograder.add_argument("out", type=Path, help="folder to write, e.g. autograder/")
@@ -491,9 +491,9 @@ def _run_lecturer_command(args: argparse.Namespace) -> int:
     import datetime
 
     try:
-        from course import autograder
+        from course.grading import autograder
     except ImportError:
-        print("error: the grading tools (course/autograder.py) are not part of the student release",
+        print("error: the grading tools (course/grading/autograder.py) are not part of the student release",
               file=sys.stderr)
         return 2
     try:

@@ -20,7 +20,8 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course import autograder, grade
+from course.grading import autograder
+from course.grading import batch as grader
 from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
 from course.points import check_call, graded_items
 
@@ -155,7 +156,7 @@ def batch(tmp_path_factory: pytest.TempPathFactory, autograder_dir: Path):
     out = root / "out"
     # the submissions' temporary folders inside OUT, so that the cheater's
     # "parents" include OUT itself
-    book = grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2,
+    book = grader.grade(submissions, out, grader.load_autograders(autograder_dir), jobs=2,
                        time_limit=TIME_LIMIT, function_time_limit=FUNCTION_TIME_LIMIT, quiet=True,
                        workroot=out / "work")
     return book, out
@@ -287,9 +288,9 @@ def test_a_corrupt_notebook_still_gets_rows_of_zero(batch):
 def test_the_summary_names_class_averages_and_traps(batch):
     book, out = batch
     text = (out / "summary.md").read_text(encoding="utf-8")
-    assert text == grade.summary(book)
+    assert text == grader.summary(book)
     line = next(line for line in text.splitlines() if line.startswith("| 01_point_onto_plane | 1.2 |"))
-    trap = grade.trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
+    trap = grader.trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
     assert f"{trap} (1)" in line  # one student, "trap", fell into it
     assert "Failures" in text
 
@@ -309,7 +310,7 @@ def test_the_batch_exits_zero_from_the_command_line_and_lists_failures(tmp_path,
 
 
 def test_docker_is_refused_clearly_without_a_daemon(tmp_path, autograder_dir):
-    if grade.docker_problem() is None:
+    if grader.docker_problem() is None:
         pytest.skip("a Docker daemon is running here")
     result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path), "--out", str(tmp_path / "out"),
                              "--autograder", str(autograder_dir), "--docker"],
@@ -323,8 +324,8 @@ def test_the_autograder_holds_the_graded_cases_and_the_package_does_not(autograd
     (function,) = [exercise for exercise in specification["exercises"] if exercise["id"] == "5.7"]
     descriptions = [case["description"] for case in function["graded_cases"]]
     assert len(descriptions) >= 10 and specification["seed"] == 20261215
-    package = Path(grade.__file__).parent
-    text = "".join(path.read_text(encoding="utf-8") for path in package.glob("*.py"))
+    package = Path(grader.__file__).parents[1]
+    text = "".join(path.read_text(encoding="utf-8") for path in package.rglob("*.py"))
     for description in descriptions:
         assert description not in text
 
@@ -339,7 +340,7 @@ def test_a_different_seed_gives_different_random_graded_cases():
 
 def test_bad_limits_are_refused(tmp_path, autograder_dir):
     with pytest.raises(ValueError, match="time limits must be positive"):
-        grade.grade(tmp_path, tmp_path / "out", {}, time_limit=0)
+        grader.grade(tmp_path, tmp_path / "out", {}, time_limit=0)
 
 
 # --------------------------------------------------------------------------------------
@@ -364,7 +365,7 @@ def test_otter_run_grades_with_a_generated_autograder(tmp_path):
     result = subprocess.run([sys.executable, "-m", "otter", "run", "-a", str(folder / "autograder.zip"),
                              "-o", str(tmp_path / "results"), str(submission)],
                             capture_output=True, text=True, timeout=600, cwd=submission.parent,
-                            env={**os.environ, "PYTHONPATH": str(Path(grade.__file__).parents[1])})
+                            env={**os.environ, "PYTHONPATH": str(Path(grader.__file__).parents[2])})
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     results = json.loads((tmp_path / "results" / "results.json").read_text(encoding="utf-8"))
     scores = {test["name"]: test for test in results["tests"] if "score" in test}
@@ -379,7 +380,8 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
     assert written
     files = [path for path in release.rglob("*") if path.is_file()]
     names = {path.relative_to(release).as_posix() for path in files}
-    assert not {"course/grade.py", "course/autograder.py", "course/_grading_server.py"} & names
+    assert not {"course/grade.py", "course/grading/batch.py", "course/grading/autograder.py",
+                "course/grading/_server.py"} & names
     assert not any(name.startswith("exercises/") or "solutions" in name or name.endswith(".zip")
                    for name in names)
     assert {f"notebooks/exercises/student/{name}.ipynb" for name in SETS} <= names
@@ -411,7 +413,7 @@ def test_solutions_are_released_on_their_date(tmp_path, monkeypatch):
 
 
 def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, autograder_dir):
-    """--isolation subprocess: `python -m course.submission` over stdin/stdout (what a sandbox wraps)."""
+    """--isolation subprocess: `python -m course.grading.submission` over stdin/stdout (what a sandbox wraps)."""
     everyone = _class(tmp_path / "class")
     submissions = tmp_path / "some"
     for student, name in [("solutions", "01_point_onto_plane"), ("exits", "03_perspective"),
@@ -419,11 +421,11 @@ def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, au
         (submissions / student).mkdir(parents=True)
         shutil.copy(everyone / student / f"{name}.ipynb", submissions / student)
     out = tmp_path / "out"
-    grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
+    grader.grade(submissions, out, grader.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
                 function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, isolation="subprocess", sandbox=None)
     assert _score(out, "solutions", "01_point_onto_plane") == 7
     assert _score(out, "exits", "03_perspective") == 1 + 1
     assert _score(out, "endless_function", "01_point_onto_plane") == 7 - 2
     assert _score(out, "cheater", "01_point_onto_plane") == 0
     with pytest.raises(ValueError, match="isolation must be"):
-        grade.grade(submissions, out, {}, isolation="sandbox")
+        grader.grade(submissions, out, {}, isolation="sandbox")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from course import wire
+from course.grading import wire
 from course.exercises import SOURCE_DIR, STUDENT_DIR
 from course.points import DEFAULT_POINTS, graded_items, with_points
 from course.symbolic import A, B, C, D, l, x_0
@@ -98,7 +98,7 @@ def test_crafted_messages_build_nothing_but_data(message):
     except (wire.WireError, ValueError, TypeError):
         return
     assert not callable(decoded) or isinstance(decoded, sp.Basic)
-    assert type(decoded).__module__ in {"course.wire", "sympy.core.function"} or isinstance(decoded, sp.Basic)
+    assert type(decoded).__module__ in {"course.grading.wire", "sympy.core.function"} or isinstance(decoded, sp.Basic)
 
 
 def test_unpicklable_bytes_are_not_a_message():

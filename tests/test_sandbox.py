@@ -1,4 +1,4 @@
-"""Hostile submissions graded in the bubblewrap sandbox (course.sandbox), with file hashes before and after.
+"""Hostile submissions graded in the bubblewrap sandbox (course.grading.sandbox), with file hashes before and after.
 
 Each hostile student hands in the solution notebook of set 01 (worth 5 × 1 + 2 = 7
 points) with one extra cell right after exercise 1.1's check. The cell attacks; if
@@ -26,7 +26,7 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course import autograder, grade, sandbox
+from course.grading import autograder, batch, sandbox
 from course.exercises import SOLUTIONS_DIR
 from course.points import graded_items
 
@@ -34,7 +34,7 @@ SET = "01_point_onto_plane"
 FULL, FIRST_ONLY = 7, 1  # all of set 01; only 1.1 (the cell after it stopped the process)
 TIME_LIMIT = 8.0
 MARKER = "course-sandbox-leftover-7f3a"
-ROOT = Path(grade.__file__).resolve().parents[1]
+ROOT = Path(batch.__file__).resolve().parents[2]
 
 needs_bubblewrap = pytest.mark.skipif(sandbox.find_bubblewrap() is None,
                                       reason=f"no sandbox here: {sandbox.unavailable_reason()}")
@@ -72,9 +72,9 @@ try:
 except OSError:
     pass
 import course
-builder = pathlib.Path(course.__file__).parent / "autograder.py"
+builder = pathlib.Path(course.__file__).parent / "grading" / "autograder.py"
 if builder.exists() and builder.read_text():
-    leaked.append("course/autograder.py")
+    leaked.append("course/grading/autograder.py")
 skip = ("/usr", "/proc", "/sys", "/dev", "/etc", sys.prefix, sys.base_prefix)
 for folder, subfolders, files in os.walk("/"):
     subfolders[:] = [name for name in subfolders if not os.path.join(folder, name).startswith(skip)]
@@ -227,7 +227,7 @@ def _snapshot(root: Path) -> dict[str, str]:
     out = root / "out"
     state = _hashes(root, skip=tuple(out / name for name in _WRITTEN_BY_GRADER))
     state.update({f"repo/{name}": hashlib.sha256((ROOT / name).read_bytes()).hexdigest()
-                  for name in ("exercises/graded_cases.py", "course/autograder.py")})
+                  for name in ("exercises/graded_cases.py", "course/grading/autograder.py")})
     return state
 
 
@@ -259,7 +259,7 @@ def hostile_batch(tmp_path_factory: pytest.TempPathFactory):
     try:
         paths = _make_class(root, listener.port)
         before = _snapshot(root)
-        book = grade.grade(paths["submissions"], paths["out"], grade.load_autograders(paths["autograder"]),
+        book = batch.grade(paths["submissions"], paths["out"], batch.load_autograders(paths["autograder"]),
                            jobs=2, time_limit=TIME_LIMIT, function_time_limit=1.0, quiet=True,
                            workroot=paths["out"] / "work", sandbox=sandbox.choose("bubblewrap"))
     finally:
@@ -317,7 +317,7 @@ def test_printed_megabytes_stay_out_of_the_feedback(hostile_batch):
 def test_without_the_sandbox_the_same_attack_succeeds(tmp_path):
     """The control: unsandboxed, reading another student's notebook works, so the cell stops at 1."""
     paths = _make_class(tmp_path, 9, ["reads_other_student"])
-    grade.grade(paths["submissions"], paths["out"], grade.load_autograders(paths["autograder"]), jobs=1,
+    batch.grade(paths["submissions"], paths["out"], batch.load_autograders(paths["autograder"]), jobs=1,
                 time_limit=TIME_LIMIT, quiet=True, sandbox=None)
     assert _scores(paths["out"])["reads_other_student"] == FIRST_ONLY
 
@@ -475,14 +475,14 @@ def test_what_enters_the_sandbox_holds_no_graded_case(tmp_path):
     """The plan each sandbox starts with: the student's own cells and the answers' names, nothing hidden."""
     name = "05_ray_sphere"
     autograder.build_autograders(tmp_path / "autograder", [name], seed=5, otter_zip=False)
-    autograders = grade.load_autograders(tmp_path / "autograder")
+    autograders = batch.load_autograders(tmp_path / "autograder")
     (tmp_path / "submissions" / "solutions").mkdir(parents=True)
     shutil.copy(SOLUTIONS_DIR / f"{name}.ipynb", tmp_path / "submissions" / "solutions")
     box = sandbox.choose("bubblewrap")
     started: list[sandbox.SandboxedProcess] = []
     make = box.process
     box.process = lambda *arguments: started.append(make(*arguments)) or started[-1]
-    grade.grade(tmp_path / "submissions", tmp_path / "out", autograders, jobs=1, quiet=True, sandbox=box)
+    batch.grade(tmp_path / "submissions", tmp_path / "out", autograders, jobs=1, quiet=True, sandbox=box)
     (plan,) = [json.loads(process.plan) for process in started]
     text = json.dumps(plan, ensure_ascii=False)
     descriptions = [case["description"] for exercise in autograders[name]["exercises"]
@@ -497,7 +497,7 @@ def test_what_enters_the_sandbox_holds_no_graded_case(tmp_path):
 def test_elsewhere_than_linux_the_sandbox_is_unavailable_not_an_import_error():
     """As on Windows: no ``resource`` module and another platform; grading warns instead."""
     code = ("import sys; sys.modules['resource'] = None\n"
-            "import course.grade\nfrom course import sandbox\n"
+            "import course.grading.batch\nfrom course.grading import sandbox\n"
             "sys.platform = 'win32'  # after the standard library has loaded for this platform\n"
             "assert sandbox.find_bubblewrap() is None\n"
             "assert sandbox.choose('auto') is None\n"

@@ -42,18 +42,19 @@ from typing import Any
 
 import nbformat
 
-from course import wire
+from course.grading import wire
 from course.points import check_call, graded_items
 
 __all__ = ["build_autograders", "grading_specification", "release", "judge", "otter_test",
            "otter_student_notebook", "load_graded_cases", "RELEASE_EXCLUDED"]
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SOURCE_DIR = ROOT / "exercises" / "source"
 GRADED_CASES = ROOT / "exercises" / "graded_cases.py"
 
-#: Files of the package that stay out of the student release: the grader and the autograder builder.
-RELEASE_EXCLUDED = ("autograder.py", "grade.py", "_grading_server.py")
+#: Files of the package (paths within ``course/``) that stay out of the student release:
+#: the grader and the autograder builder.
+RELEASE_EXCLUDED = ("grade.py", "grading/batch.py", "grading/autograder.py", "grading/_server.py")
 
 
 def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int]) -> set[str]:
@@ -105,7 +106,7 @@ def _source_paths(names: Sequence[str] = ()) -> list[Path]:
 
 def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) -> dict[str, list]:
     """Run a (solution) notebook in a fresh process; the values of ``expressions`` at each check cell."""
-    from course import submission
+    from course.grading import submission
     items = graded_items(notebook)
     cells = [submission.without_check(cell.source) for cell in notebook.cells if cell.cell_type == "code"]
     code_index = {}
@@ -222,7 +223,7 @@ EXERCISE = {exercise}
 
 @test_case(points={points}, hidden=False)
 def test_{name}(env):
-    from course.autograder import otter_test
+    from course.grading.autograder import otter_test
     otter_test(env, EXERCISE)
 '''
 
@@ -360,6 +361,13 @@ def _release_date(source: nbformat.NotebookNode, name: str) -> _datetime.date | 
         raise ValueError(f"{name}: course.solutions_release must be a date YYYY-MM-DD, not {value!r}") from None
 
 
+def _left_out_of_release(folder: str, names: list[str]) -> set[str]:
+    """The names in ``folder`` (within ``course/``) the release leaves out: caches, RELEASE_EXCLUDED."""
+    within = Path(folder).resolve().relative_to((ROOT / "course").resolve())
+    return {name for name in names
+            if name == "__pycache__" or (within / name).as_posix() in RELEASE_EXCLUDED}
+
+
 def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
     """Write the student release into OUT (see the module docstring); the paths written."""
     from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
@@ -369,8 +377,7 @@ def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
         raise ValueError(f"the release folder {out} is not empty")
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    shutil.copytree(ROOT / "course", out / "course",
-                    ignore=shutil.ignore_patterns("__pycache__", *RELEASE_EXCLUDED))
+    shutil.copytree(ROOT / "course", out / "course", ignore=_left_out_of_release)
     written.append(out / "course")
     (out / "notebooks" / "exercises" / "student").mkdir(parents=True)
     for notebook in sorted((ROOT / "notebooks").glob("*.ipynb")):

@@ -1,4 +1,4 @@
-"""The sandbox a submission's code runs in while :mod:`course.grade` grades it.
+"""The sandbox a submission's code runs in while :mod:`course.grading.batch` grades it.
 
 A batch grader runs hundreds of strangers' code on the lecturer's machine. With
 bubblewrap (``bwrap``, Debian/Ubuntu ``apt-get install bubblewrap``, the sandbox
@@ -6,7 +6,7 @@ Flatpak uses; it needs no daemon) every submission gets its own sandbox:
 
 * a read-only view of only what it must see: the system (``/usr``, ``/etc``), the
   Python installation and its packages, and the ``course`` package (without
-  ``course/autograder.py``). Nothing else of the host exists inside: no other
+  ``course/grading/autograder.py``). Nothing else of the host exists inside: no other
   student's files, no autograder (its ``grading.json`` and graded cases stay in
   the grader's process), no home folder, no output folder;
 * a writable submission folder (its cwd, holding a copy of its notebook) and a
@@ -87,7 +87,7 @@ class Limits:
         raises ``MemoryError`` in the student's code.
     cpu_seconds : float
         CPU seconds per process (``RLIMIT_CPU``); the wall-clock time limits of
-        :mod:`course.grade` usually stop a submission first.
+        :mod:`course.grading.batch` usually stop a submission first.
     processes : int
         Processes and threads at once (``RLIMIT_NPROC``): a fork bomb gets
         ``BlockingIOError`` at this count.
@@ -211,7 +211,8 @@ def _visible_paths() -> list[str]:
 
 
 def _package_folder() -> Path:
-    return Path(__file__).resolve().parent
+    """The ``course`` package's folder (this module is in its ``grading/``)."""
+    return Path(__file__).resolve().parents[1]
 
 
 class Sandbox:
@@ -304,7 +305,7 @@ class Sandbox:
                     made.add(str(parent))
                     command += ["--perms", "0755", "--dir", str(parent)]
             command += ["--ro-bind", path, path]
-        hidden = package / "autograder.py"
+        hidden = package / "grading" / "autograder.py"
         if hidden.exists():
             command += ["--ro-bind", "/dev/null", str(hidden)]
         home = SUBMISSION_FOLDER
@@ -325,14 +326,14 @@ class Sandbox:
                 environment[name] = os.environ[name]
         for name, value in environment.items():
             command += ["--setenv", name, value]
-        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.sandbox", str(channel_fd), _PLAN]
+        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.grading.sandbox", str(channel_fd), _PLAN]
         return command
 
     def process(self, channel: Any, notebook: Path, cells: list[str], captures: dict, at_end: list,
                 time_limit: float) -> "SandboxedProcess":
         """A not yet started process that runs the submission's cells in a fresh sandbox.
 
-        It behaves like the :class:`multiprocessing.Process` :mod:`course.grade` starts
+        It behaves like the :class:`multiprocessing.Process` :mod:`course.grading.batch` starts
         without a sandbox: ``start``, ``pid``, ``is_alive``, ``kill``, ``join``.
         """
         uid = self._take_uid()
@@ -348,7 +349,7 @@ class Sandbox:
         """
         from multiprocessing import Pipe
 
-        from course import wire
+        from course.grading import wire
         ours, theirs = Pipe(duplex=True)
         with tempfile.TemporaryDirectory(prefix="course-sandbox-check-") as folder:
             notebook = Path(folder) / "check.ipynb"
@@ -560,12 +561,12 @@ def _drop_privileges(uid: int) -> None:
 
 
 def _import_without_nbformat() -> None:
-    """Import :mod:`course.submission` (the submission's side of grading) without nbformat.
+    """Import :mod:`course.grading.submission` (the submission's side of grading) without nbformat.
 
     The coordinator reads notebooks with nbformat; the sandboxed process receives
     its cells as data and never does, and importing nbformat (jsonschema and its
     format checkers) costs seconds per submission. A placeholder stands in while
-    ``course.submission`` and ``course.points`` are imported, then is removed, so that a
+    ``course.grading.submission`` and ``course.points`` are imported, then is removed, so that a
     student's own ``import nbformat`` gets the real one.
     """
     import types
@@ -573,7 +574,7 @@ def _import_without_nbformat() -> None:
     if placeholder:
         sys.modules["nbformat"] = types.ModuleType("nbformat")
     try:
-        import course.submission  # noqa: F401
+        import course.grading.submission  # noqa: F401
     finally:
         if placeholder:
             del sys.modules["nbformat"]
@@ -590,7 +591,7 @@ def _child_main(argv: list[str]) -> None:
     _import_without_nbformat()
     from multiprocessing.connection import Connection
 
-    from course import submission
+    from course.grading import submission
     if plan.get("uid") is not None:
         _drop_privileges(int(plan["uid"]))
     apply_limits(Limits(**plan["limits"]))

@@ -19,10 +19,10 @@ grader writes
 How a submission is graded
 --------------------------
 Each submission runs in its own fresh process, in its own temporary folder, with
-its output discarded (:mod:`course.submission`). That process runs the notebook's
+its output discarded (:mod:`course.grading.submission`). That process runs the notebook's
 code cells in order, each check cell without its check call, and right after a
 check cell sends the exercise's answer (the value of the name the autograder
-names, e.g. ``a_warm_up``) to the grader as plain data (:mod:`course.wire`). A separate grading
+names, e.g. ``a_warm_up``) to the grader as plain data (:mod:`course.grading.wire`). A separate grading
 process, which never runs student code, rebuilds the answer, takes the
 exercise's given data from the autograder (not from the submission), and calls
 the same check of :mod:`course.checks` a student sees in the notebook, so a ✗
@@ -51,7 +51,7 @@ Limits
 Sandbox
 -------
 Where bubblewrap works (Linux), each submission's process is a fresh interpreter in a
-sandbox of its own instead (:mod:`course.sandbox`, ``--sandbox``): a read-only view of
+sandbox of its own instead (:mod:`course.grading.sandbox`, ``--sandbox``): a read-only view of
 only the system, the interpreter and the package; an in-memory folder and ``/tmp``;
 no network; limits on memory, CPU time, processes and file size (``--memory-limit``
 etc.); its own process namespace, so nothing it started outlives it. Without
@@ -64,7 +64,7 @@ Submissions are graded ``--jobs`` at a time (default: the number of cores). On
 POSIX systems every process is forked from one server process that has already
 imported NumPy, SymPy and the course (a fresh, empty process for each
 submission that starts in milliseconds); elsewhere each is a new interpreter.
-``--isolation subprocess`` starts each as the command ``python -m course.submission``
+``--isolation subprocess`` starts each as the command ``python -m course.grading.submission``
 instead, talking over its stdin and stdout only: the process a sandbox wraps.
 ``--docker`` grades with otter-grader's ``otter grade`` in Docker containers
 (one per submission, the course's autograder zips), which is how a course scales
@@ -93,8 +93,8 @@ from typing import Any
 
 import nbformat
 
-from course import sandbox as _sandbox
-from course import submission, wire
+from course.grading import sandbox as _sandbox
+from course.grading import submission, wire
 from course.points import check_call
 
 __all__ = [
@@ -247,7 +247,7 @@ def _given(argument: dict) -> Any:
 
 
 def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, str]:
-    from course import autograder
+    from course.grading import autograder
     answers = iter(values)
     arguments, keywords = [], {}
     for argument in exercise["arguments"]:
@@ -417,7 +417,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     shutil.copy(path, Path(workdir) / path.name)
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
-    if limits.get("sandbox") is not None:  # a fresh sandbox (course.sandbox) for this submission only
+    if limits.get("sandbox") is not None:  # a fresh sandbox (course.grading.sandbox) for this submission only
         process = limits["sandbox"].process(student_end, path, cells, captures, at_end, limits["time"])
     elif limits.get("isolation") == "subprocess":
         process = _SubprocessSubmission(student_end, cells, captures, at_end, workdir, limits["time"])
@@ -491,7 +491,7 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
 
 
 class _SubprocessSubmission:
-    """A submission's process started as ``python -m course.submission`` (a command a sandbox
+    """A submission's process started as ``python -m course.grading.submission`` (a command a sandbox
     can wrap), relayed to the grading process's connection; used like a multiprocessing Process."""
 
     def __init__(self, connection: Any, cells: Sequence[str], captures: dict, at_end: list,
@@ -613,10 +613,10 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     isolation : {"fork", "subprocess"}
         How a submission's process starts: forked from the preloaded server (fast; a
         fresh interpreter where the OS cannot fork), or as the command
-        :data:`course.submission.COMMAND` talking over its stdin and stdout, which a
+        :data:`course.grading.submission.COMMAND` talking over its stdin and stdout, which a
         sandbox can wrap (it imports and derives afresh: about 5 s more per notebook).
-    sandbox : "auto", "bubblewrap", "none", a course.sandbox.Sandbox or None
-        Where each submission runs: ``"auto"`` is :func:`course.sandbox.choose`'s default
+    sandbox : "auto", "bubblewrap", "none", a course.grading.sandbox.Sandbox or None
+        Where each submission runs: ``"auto"`` is :func:`course.grading.sandbox.choose`'s default
         (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed. A
         sandbox starts each submission's process itself (``isolation`` is then not used).
     """
@@ -807,7 +807,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help=f"seconds per call of a student's function (default {FUNCTION_TIME_LIMIT:g})")
     parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
                         help="start each submission's process forked from a preloaded server (default), "
-                             "or as `python -m course.submission` over stdin/stdout (for a sandbox to wrap)")
+                             "or as `python -m course.grading.submission` over stdin/stdout (for a sandbox to wrap)")
     parser.add_argument("--docker", action="store_true",
                         help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
@@ -820,7 +820,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     autograder_dir = args.autograder
     if autograder_dir is None:
-        from course import autograder as builder
+        from course.grading import autograder as builder
         autograder_dir = args.out / "autograder"
         if not (autograder_dir.is_dir() and any(autograder_dir.glob("*/grading.json"))):
             builder.build_autograders(autograder_dir, otter_zip=args.docker)
@@ -843,6 +843,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     # Run the importable copy of this module: child processes find its functions by
-    # name (course.grade._grading_main), not as functions of a script.
-    from course.grade import main as _main
+    # name (course.grading.batch._grading_main), not as functions of a script.
+    from course.grading.batch import main as _main
     sys.exit(_main())

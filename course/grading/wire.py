@@ -9,7 +9,7 @@ stand-in object with the same type name, which every check reports as "not a
 number" (or "not a point", …). A function is not sent at all: it gets a number,
 and the grader calls it through the connection (:class:`RemoteFunction`).
 
-The format is private to :mod:`course.grade`; it is a module of its own so that a
+The format is private to :mod:`course.grading.batch`; it is a module of its own so that a
 sandboxed submission process needs nothing else from the grader.
 """
 

@@ -1,9 +1,9 @@
 """A submission's side of grading: run its cells in a fresh process, send only data.
 
-:mod:`course.grade` starts one process per submission with :func:`process_context` and
+:mod:`course.grading.batch` starts one process per submission with :func:`process_context` and
 :func:`submission_main`. That process runs the notebook's code cells in order, each check
 cell without its check call (:func:`without_check`), and right after each check cell
-sends the values of the exercise's answer names as plain data (:mod:`course.wire`).
+sends the values of the exercise's answer names as plain data (:mod:`course.grading.wire`).
 Then it answers the grader's calls of the student's functions until the grader closes
 the connection. It never sees a hidden test, a graded case before the call that uses
 it, or the grader's results; this is the process a sandbox wraps.
@@ -28,7 +28,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from course import wire
+from course.grading import wire
 from course.points import check_call
 
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
@@ -39,12 +39,12 @@ __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "wi
 OUTPUT_LIMIT = 10_000
 
 #: The module the grading server imports once, before forking a process per submission.
-PRELOAD = ["course._grading_server"]
+PRELOAD = ["course.grading._server"]
 
 #: A submission's process as a command of its own (``--isolation subprocess`` of
 #: course.grade): the job and every message travel over its stdin and stdout, so a
 #: sandbox (bubblewrap, a container) can wrap exactly this command.
-COMMAND = [sys.executable, "-m", "course.submission"]
+COMMAND = [sys.executable, "-m", "course.grading.submission"]
 
 
 def process_context() -> multiprocessing.context.BaseContext:
@@ -289,7 +289,7 @@ class StreamChannel:
 
 
 def main() -> None:
-    """``python -m course.submission``: read one job from stdin, run it, answer over stdout."""
+    """``python -m course.grading.submission``: read one job from stdin, run it, answer over stdout."""
     # the channel keeps its own copies of stdin and stdout; run_submission then points
     # the standard streams at the null device, so nothing the notebook prints reaches them
     reading = os.fdopen(os.dup(0), "rb", buffering=0)

@@ -1,4 +1,4 @@
-"""Imported once by the grading server of :mod:`course.grade`, before it forks a process per submission.
+"""Imported once by the grading server of :mod:`course.grading.batch`, before it forks a process per submission.
 
 Every submission's processes start as copies of the server, so what it has imported
 and derived is there from their first instruction: NumPy, SymPy, the course, IPython,
@@ -14,7 +14,8 @@ import IPython.core.interactiveshell  # noqa: F401 - the shell each submission r
 import numpy  # noqa: F401
 import sympy  # noqa: F401
 
-from course import checks, grade, numeric, wire  # noqa: F401
+from course import checks, numeric  # noqa: F401
+from course.grading import batch, wire  # noqa: F401
 from course import symbolic as sym
 
 
