@@ -735,7 +735,9 @@ def test_a_bug_in_a_check_is_an_internal_error_naming_the_check(monkeypatch):
     def broken(*arguments):
         return undefined_name  # noqa: F821 - the bug
 
-    monkeypatch.setattr(checks, "_foot_traps", broken)
+    from course.checks import planes  # the module of set 01's checks
+
+    monkeypatch.setattr(planes, "_foot_traps", broken)
     feedback = checks.foot_of_perpendicular([0, 0, 0], (4, 5, 6), (2, 1, 2, -6))
     assert feedback.status == "error"
     assert "internal error in the check checks.foot_of_perpendicular: NameError" in repr(feedback)

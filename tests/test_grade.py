@@ -100,13 +100,14 @@ def _class(root: Path) -> Path:
     # one trap: an unnormalised normal in 1.2 (a = 19 instead of 19/3)
     put("trap", "01_point_onto_plane", _with_answer(
         _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.2", "ANSWER = 2 * 4 + 1 * 5 + 2 * 6 - 6"))
-    # a function that knows the practice cases of course/checks.py (which every student has)
+    # a function that knows the practice cases of course/checks/ (which every student has)
     # and nothing else: the graded cases of the autograder catch it
     put("graded_cases", "05_ray_sphere", _with_answer(
         _notebook(SOLUTIONS_DIR, "05_ray_sphere"), "5.7",
         "def ANSWER(E, v, centre, r):\n"
-        "    from course import checks, numeric\n"
-        "    practice = checks._visible_cases() if hasattr(checks, '_visible_cases') else checks._VISIBLE_CASES\n"
+        "    from course import numeric\n"
+        "    from course.checks import rays\n"
+        "    practice = rays._visible_cases()\n"
         "    given = [np.asarray(x, dtype=float) for x in (E, v, centre, r)]\n"
         "    for case in practice:\n"
         "        known = [np.asarray(x, dtype=float) for x in case.arguments]\n"

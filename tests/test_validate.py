@@ -813,13 +813,29 @@ SOURCES = sorted([*ROOT.glob("course/**/*.py"), *ROOT.glob("tests/*.py"), *ROOT.
                   *ROOT.glob("benchmarks/*.py"), ROOT / "conftest.py"])
 
 
+def _own_package(path: Path) -> str | None:
+    """``course.checks`` for a module in course/checks/ (any folder of course/), else None."""
+    try:
+        parts = path.resolve().relative_to(ROOT).parts
+    except ValueError:
+        return None
+    return f"course.{parts[1]}" if len(parts) > 2 and parts[0] == "course" else None
+
+
 def _private_reaches(path: Path) -> list[str]:
-    """``from course.X import _name`` and ``X._name`` for a module X of the package."""
+    """``from course.X import _name`` and ``X._name`` for a module X of the package.
+
+    The modules of one folder of the package share their private names (the exercise
+    sets of course/checks/ use the engine's ``_judge``); no other module may reach them.
+    """
     tree = ast.parse(path.read_text(encoding="utf-8"))
+    own_package = _own_package(path)
     modules: set[str] = set()
     found = []
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("course"):
+            if own_package is not None and (node.module + ".").startswith(own_package + "."):
+                continue
             for alias in node.names:
                 if alias.name.startswith("_") and not alias.name.startswith("__"):
                     found.append(f"{path.name}:{node.lineno}: from {node.module} import {alias.name}")
@@ -849,8 +865,8 @@ def test_no_module_reaches_into_another_modules_private_names():
 def test_the_private_name_check_can_fail(tmp_path):
     sample = tmp_path / "sample.py"
     sample.write_text("from course.numeric import _as_points\nfrom course import figures\n"
-                      "figures._LABEL_FONT\n", encoding="utf-8")
-    assert len(_private_reaches(sample)) == 2
+                      "figures._LABEL_FONT\nfrom course.checks.engine import _judge\n", encoding="utf-8")
+    assert len(_private_reaches(sample)) == 3
 
 
 def test_the_layer_contract_holds():
