@@ -13,7 +13,7 @@ and the backups kept by ``python -m course.exercises build --force``.
 Cell timing metadata is not recorded and execution counts are renumbered from 1,
 so that re-running an unchanged notebook gives an unchanged file; the cells' sources
 (a student's typed answers included) are kept as they are. The work is done by
-``course.execute``.
+``course.exercises.execute``.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the checkout's course package, also without an install
 
-from course.execute import clean_metadata, execute_notebook  # noqa: E402
+from course.exercises.execute import clean_metadata, execute_notebook  # noqa: E402
 
 __all__ = ["clean_metadata", "execute", "main"]
 
@@ -34,7 +34,7 @@ NOT_THE_WORKBOOKS = ("my_exercises", "backups", ".ipynb_checkpoints")
 
 
 def execute(path: Path, timeout: int = 600) -> float:
-    """Execute one notebook in place (see ``course.execute.execute_notebook``)."""
+    """Execute one notebook in place (see ``course.exercises.execute.execute_notebook``)."""
     return execute_notebook(path, timeout)
 
 

@@ -11,6 +11,7 @@ import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from course import exercises
+from course.exercises import folders
 
 TOPICS = ["01_point_onto_plane", "02_segment_onto_plane", "03_perspective", "04_sphere",
           "05_ray_sphere"]
@@ -97,10 +98,10 @@ def test_committed_notebooks_are_not_stale():
 def test_check_command_detects_a_changed_source(tmp_path, monkeypatch, capsys):
     source_dir = tmp_path / "exercises" / "source"
     source_dir.mkdir(parents=True)
-    monkeypatch.setattr(exercises, "ROOT", tmp_path)
-    monkeypatch.setattr(exercises, "SOURCE_DIR", source_dir)
-    monkeypatch.setattr(exercises, "SOLUTIONS_DIR", tmp_path / "notebooks" / "solutions")
-    monkeypatch.setattr(exercises, "STUDENT_DIR", tmp_path / "notebooks" / "student")
+    monkeypatch.setattr(folders, "ROOT", tmp_path)
+    monkeypatch.setattr(folders, "SOURCE_DIR", source_dir)
+    monkeypatch.setattr(folders, "SOLUTIONS_DIR", tmp_path / "notebooks" / "solutions")
+    monkeypatch.setattr(folders, "STUDENT_DIR", tmp_path / "notebooks" / "student")
     nbformat.write(SOURCE, source_dir / "09_set.ipynb")
 
     assert exercises.main(["check"]) == 1  # nothing generated yet

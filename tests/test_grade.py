@@ -23,7 +23,7 @@ import pytest
 from course.grading import autograder
 from course.grading import batch as grader
 from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
-from course.points import check_call, graded_items
+from course.exercises.points import check_call, graded_items
 
 SETS = ["01_point_onto_plane", "02_segment_onto_plane", "03_perspective", "04_sphere", "05_ray_sphere"]
 #: Worked out by hand from the sources: (exercises worth 1) + 2 for the function exercise.
@@ -399,12 +399,13 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
 
 def test_solutions_are_released_on_their_date(tmp_path, monkeypatch):
     from course import exercises
+    from course.exercises import folders
     sources = tmp_path / "sources"
     shutil.copytree(exercises.SOURCE_DIR, sources)
     dated = nbformat.read(sources / "01_point_onto_plane.ipynb", as_version=4)
     dated.metadata["course"]["solutions_release"] = "2027-01-15"
     nbformat.write(dated, sources / "01_point_onto_plane.ipynb")
-    monkeypatch.setattr(exercises, "SOURCE_DIR", sources)
+    monkeypatch.setattr(folders, "SOURCE_DIR", sources)
     import datetime
     autograder.release(tmp_path / "before", today=datetime.date(2027, 1, 14))
     autograder.release(tmp_path / "after", today=datetime.date(2027, 1, 15))

@@ -1,4 +1,4 @@
-"""Points per exercise in the notebooks, and answers as plain data (course.points, course.wire)."""
+"""Points per exercise in the notebooks, and answers as plain data (course.exercises.points, course.grading.wire)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import sympy as sp
 
 from course.grading import wire
 from course.exercises import SOURCE_DIR, STUDENT_DIR
-from course.points import DEFAULT_POINTS, graded_items, with_points
+from course.exercises.points import DEFAULT_POINTS, graded_items, with_points
 from course.symbolic import A, B, C, D, l, x_0
 
 

@@ -28,7 +28,7 @@ import pytest
 
 from course.grading import autograder, batch, sandbox
 from course.exercises import SOLUTIONS_DIR
-from course.points import graded_items
+from course.exercises.points import graded_items
 
 SET = "01_point_onto_plane"
 FULL, FIRST_ONLY = 7, 1  # all of set 01; only 1.1 (the cell after it stopped the process)

@@ -212,7 +212,8 @@ def installed(tmp_path_factory):
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps",
                     "--target", str(site), str(ROOT)],
                    check=True, capture_output=True, timeout=600)
-    assert (site / "course" / "exercises.py").is_file()
+    assert (site / "course" / "exercises" / "builder.py").is_file()
+    assert (site / "course" / "exercises" / "__main__.py").is_file()
     elsewhere = tmp_path_factory.mktemp("elsewhere")
     environment = {**os.environ, "PYTHONPATH": str(site)}
     return environment, elsewhere, site

@@ -43,7 +43,7 @@ from typing import Any
 import nbformat
 
 from course.grading import wire
-from course.points import check_call, graded_items
+from course.exercises.points import check_call, graded_items
 
 __all__ = ["build_autograders", "grading_specification", "release", "judge", "otter_test",
            "otter_student_notebook", "load_graded_cases", "RELEASE_EXCLUDED"]
@@ -93,8 +93,8 @@ def _sections(notebook: nbformat.NotebookNode) -> dict[str, list[int]]:
 
 
 def _source_paths(names: Sequence[str] = ()) -> list[Path]:
-    from course import exercises
-    paths = sorted(Path(exercises.SOURCE_DIR).glob("*.ipynb"))
+    from course.exercises import folders
+    paths = sorted(Path(folders.SOURCE_DIR).glob("*.ipynb"))
     if names:
         wanted = {Path(name).stem for name in names}
         unknown = wanted - {path.stem for path in paths}
@@ -153,7 +153,7 @@ def load_graded_cases():
 
 def grading_specification(source_path: Path, seed: int) -> dict:
     """The grading specification of one exercise source (what ``grading.json`` holds)."""
-    from course.exercises import solution_version
+    from course.exercises.builder import solution_version
     source = nbformat.read(source_path, as_version=4)
     name = Path(source_path).stem
     solution = solution_version(source, Path(source_path).name)
@@ -325,7 +325,7 @@ def _otter_zip(specification: dict, target: Path) -> Path:
 def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = None,
                       otter_zip: bool = True) -> list[Path]:
     """Write ``OUT/<set>/grading.json``, ``autograder.zip`` and the student notebook for every set."""
-    from course.exercises import student_version
+    from course.exercises.builder import student_version
     out = Path(out)
     seed = secrets.randbits(48) if seed is None else int(seed)
     written = []
@@ -370,7 +370,7 @@ def _left_out_of_release(folder: str, names: list[str]) -> set[str]:
 
 def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
     """Write the student release into OUT (see the module docstring); the paths written."""
-    from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
+    from course.exercises import folders
     out = Path(out)
     today = today or _datetime.date.today()
     if out.exists() and any(out.iterdir()):
@@ -384,14 +384,14 @@ def release(out: Path, today: _datetime.date | None = None) -> list[Path]:
         shutil.copy(notebook, out / "notebooks" / notebook.name)
         written.append(out / "notebooks" / notebook.name)
     for path in _source_paths():
-        student = STUDENT_DIR / path.name
+        student = folders.STUDENT_DIR / path.name
         shutil.copy(student, out / "notebooks" / "exercises" / "student" / path.name)
         written.append(out / "notebooks" / "exercises" / "student" / path.name)
         date = _release_date(nbformat.read(path, as_version=4), path.name)
         if date is not None and date <= today:
             target = out / "notebooks" / "exercises" / "solutions" / path.name
             target.parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy(SOLUTIONS_DIR / path.name, target)
+            shutil.copy(folders.SOLUTIONS_DIR / path.name, target)
             written.append(target)
     for name in ("README.md", "LICENSE", "pyproject.toml", "environment.yml", "Makefile", "scripts/setup.sh"):
         if (ROOT / name).exists():

@@ -95,7 +95,7 @@ import nbformat
 
 from course.grading import sandbox as _sandbox
 from course.grading import submission, wire
-from course.points import check_call
+from course.exercises.points import check_call
 
 __all__ = [
     "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE",

@@ -566,7 +566,7 @@ def _import_without_nbformat() -> None:
     The coordinator reads notebooks with nbformat; the sandboxed process receives
     its cells as data and never does, and importing nbformat (jsonschema and its
     format checkers) costs seconds per submission. A placeholder stands in while
-    ``course.grading.submission`` and ``course.points`` are imported, then is removed, so that a
+    ``course.grading.submission`` and ``course.exercises.points`` are imported, then is removed, so that a
     student's own ``import nbformat`` gets the real one.
     """
     import types

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from course.grading import wire
-from course.points import check_call
+from course.exercises.points import check_call
 
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
            "run_submission", "submission_main", "StreamChannel", "main"]
