@@ -219,6 +219,21 @@ def installed(tmp_path_factory):
     return environment, elsewhere, site
 
 
+def test_the_installed_package_has_every_module_and_mathjax(installed):
+    """A non-editable install ships every package of course/ (found by discovery, so a new
+    folder needs no edit of pyproject.toml) and the MathJax files of the handouts."""
+    _, _, site = installed
+    source = ROOT / "course"
+    expected = {path.relative_to(source).as_posix() for path in
+                [*source.rglob("*.py"), *(source / "vendor" / "mathjax").iterdir()]
+                if "__pycache__" not in path.parts}
+    shipped = {path.relative_to(site / "course").as_posix() for path in (site / "course").rglob("*")
+               if path.is_file()}
+    assert {"checks/engine.py", "exercises/__main__.py", "grading/batch.py",
+            "vendor/mathjax/tex-svg-full.js"} <= expected
+    assert sorted(expected - shipped) == []
+
+
 def _run_installed(installed, *args):
     environment, elsewhere, _ = installed
     return subprocess.run([sys.executable, "-m", *args], cwd=elsewhere, env=environment,
