@@ -38,6 +38,7 @@ __all__ = [
     "perspective_project_point",
     "perspective_project_segment",
     "vanishing_point",
+    "screen_depth",
     "camera_height",
     "spherical_basis",
     "spherical_point",
@@ -442,44 +443,69 @@ def project_segment_onto_plane(P: ArrayLike, u: ArrayLike, l: ArrayLike, plane: 
 
 
 def _check_camera(cameras: NDArray[np.float64], plane: Plane, single: bool) -> NDArray[np.float64]:
-    """Reject a camera on its screen; return h = −(n·camera + D), which is never 0."""
+    """Reject a camera on its screen; return d_s = −(n·camera + D), which is never 0."""
     normal = plane.normal
-    h = -(cameras @ normal + plane.D)
-    # h is rounded relative to the camera's coordinates and to D: that is the scale.
+    d_s = -(cameras @ normal + plane.D)
+    # d_s is rounded relative to the camera's coordinates and to D: that is the scale.
     scale = _scene_scale(cameras, np.full(len(cameras), plane.D / np.linalg.norm(normal)))
-    on_screen = np.abs(h) / np.linalg.norm(normal) <= TOL.on_plane * scale
+    on_screen = np.abs(d_s) / np.linalg.norm(normal) <= TOL.on_plane * scale
     if np.any(on_screen):
         raise ValueError(
             "the camera lies on its screen A·x + B·y + C·z + D = 0"
             f"{validate.first_bad_row(on_screen, single)}: every ray from it meets the screen at "
             "the camera itself, so nothing can be projected; move the camera off the screen"
         )
-    return h
+    return d_s
 
 
-def camera_height(camera: ArrayLike, plane: PlaneLike) -> float:
-    """h = −(n·camera + D) for one camera, refusing a camera that lies on its screen.
+def screen_depth(camera: ArrayLike, plane: PlaneLike) -> float:
+    """d_s = −(n·camera + D), the screen's signed depth, for one camera on no screen.
 
-    h/|n| is the signed distance from the screen to the camera, measured against n;
-    every perspective function needs h ≠ 0.
+    d_s/|n| is the signed distance from the camera to the screen, measured along n
+    (positive when n points from the camera towards the screen). It is a *signed*
+    depth: the screen z = 2 seen from the origin has d_s = 2 written as (0, 0, 1, −2)
+    and d_s = −2 written as (0, 0, −1, 2). With s = n·(P − camera), the signed depth of
+    P, the sign-free facts are: P is in front of the camera ⇔ d_s·s > 0, and P₁ is P
+    pulled towards the camera by the depth ratio d_s/s (both unchanged when n and D
+    change sign together). Every perspective function needs d_s ≠ 0.
 
     Raises
     ------
     ValueError
         "the camera lies on its screen …" (as :func:`perspective_ray`).
 
+    See Also
+    --------
+    symbolic.perspective_projection (``screen_depth``); notebook 03
+
     Examples
     --------
-    >>> camera_height([0, 0, 0], (0, 0, 1, -1))
+    >>> screen_depth([0, 0, 0], (0, 0, 1, -1))
     1.0
+    >>> screen_depth([0, 0, 0], (0, 0, -1, 1))
+    -1.0
     """
     screen = as_plane(plane, "screen")
     position = validate.point(camera, "camera")
     return float(_check_camera(position[None, :], screen, True)[0])
 
 
+def camera_height(camera: ArrayLike, plane: PlaneLike) -> float:
+    """The former name of :func:`screen_depth`, kept so that old code keeps working.
+
+    It returns d_s = −(n·camera + D), the screen's signed depth (once called h; the
+    workbook keeps h for the x of a sphere's centre (h, k, l)).
+
+    Examples
+    --------
+    >>> camera_height([0, 0, 0], (0, 0, 1, -1))
+    1.0
+    """
+    return screen_depth(camera, plane)
+
+
 def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.float64],
-                            plane: Plane, h: NDArray[np.float64], single: bool, name: str = "P"):
+                            plane: Plane, d_s: NDArray[np.float64], single: bool, name: str = "P"):
     """v̂ from the camera to the points and the a where the ray meets the screen, checked."""
     offsets = points - cameras
     distances = _row_lengths(offsets)
@@ -499,7 +525,7 @@ def _perspective_parameters(points: NDArray[np.float64], cameras: NDArray[np.flo
             f"{validate.first_bad_row(parallel, single)}: {name} lies in the camera's plane (the "
             "plane through the camera parallel to the screen) and its image is at infinity"
         )
-    a = h / (v @ plane.normal)
+    a = d_s / (v @ plane.normal)
     behind = a <= 0
     if np.any(behind):
         raise ValueError(
@@ -518,8 +544,8 @@ def _perspective_rows(P: ArrayLike, camera: ArrayLike, plane: PlaneLike):
     count, single = validate.common_count(P=points, camera=cameras)
     P_rows = points.broadcast(count)
     C_rows = cameras.broadcast(count)
-    h = _check_camera(C_rows, plane, single)
-    v, a = _perspective_parameters(P_rows, C_rows, plane, h, single)
+    d_s = _check_camera(C_rows, plane, single)
+    v, a = _perspective_parameters(P_rows, C_rows, plane, d_s, single)
     return C_rows, v, a, single
 
 
@@ -595,8 +621,18 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
 
     The lecture shoots a ray from the camera along v̂ (through P, meeting the screen at
     P₁) and one along ŵ (through Q, meeting it at Q₁; ŵ contains l) and measures
-    t = |P₁Q₁|. Unlike the orthogonal case t(l) is not linear in l: it tends to the
-    distance from P₁ to the vanishing point as l → ∞.
+    t = |P₁Q₁|. Unlike the orthogonal case t(l) is in general not linear in l. What it
+    does as l grows depends on the signs of s = n·(P − camera) (the signed depth of P)
+    and μ = n·û (notebook 03, (03.4)):
+
+    * μ·s > 0 (Q moves away from the camera's *plane*): t grows ever slower and tends
+      to the distance from P₁ to the vanishing point V (:func:`vanishing_point`);
+    * μ = 0 (û parallel to the screen): t = (|d_s|/|s|)·l, linear and unbounded;
+    * μ·s < 0 (Q moves towards the camera's plane): t grows without bound as
+      l → −s/μ, where Q reaches the camera's plane; longer segments are refused.
+
+    And when s·û = μ·p, p = P − camera (the segment lies along the camera's line of
+    sight through P), t = 0 for every l.
 
     Parameters
     ----------
@@ -624,6 +660,15 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
     See Also
     --------
     symbolic.perspective_projection, figures.perspective; notebook 03
+
+    Examples
+    --------
+    û = (1, 0, 0) is parallel to the screen z = 2 (μ = 0): d_s = 2, s = 3, and the
+    image of a segment of length l = 3 is (2/3)·3 = 2 long, for every l a third less:
+
+    >>> _, _, t = perspective_project_segment([2, -1, 3], [1, 0, 0], 3.0, [0, 0, 0], (0, 0, 1, -2))
+    >>> round(t, 12)
+    2.0
     """
     plane = as_plane(plane, "screen")
     points = validate.points(P, "P")
@@ -636,12 +681,12 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
     l_rows = lengths.broadcast(count)
     C_rows = cameras.broadcast(count)
 
-    h = _check_camera(C_rows, plane, single)
-    v, a = _perspective_parameters(P_rows, C_rows, plane, h, single, "P")
+    d_s = _check_camera(C_rows, plane, single)
+    v, a = _perspective_parameters(P_rows, C_rows, plane, d_s, single, "P")
     Q = P_rows + l_rows[:, None] * u_rows
     # P is in front of the camera; Q must be on the same side of the camera's plane,
     # and then (by linearity) so is every point of PQ.
-    front_side = np.sign(h)
+    front_side = np.sign(d_s)
     Q_depth = ((Q - C_rows) @ plane.normal) * front_side
     crosses = Q_depth <= TOL.degenerate * _scene_scale(Q, C_rows) * np.linalg.norm(plane.normal)
     if np.any(crosses):
@@ -650,7 +695,7 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
             f"parallel to the screen){validate.first_bad_row(crosses, single)}: part of it is behind "
             "the camera, so t(l) is not the length of an image; shorten l or turn û"
         )
-    w, b = _perspective_parameters(Q, C_rows, plane, h, single, "Q")
+    w, b = _perspective_parameters(Q, C_rows, plane, d_s, single, "Q")
     P1 = C_rows + a[:, None] * v
     Q1 = C_rows + b[:, None] * w
     t = np.linalg.norm(Q1 - P1, axis=1)
@@ -660,8 +705,11 @@ def perspective_project_segment(P: ArrayLike, u: ArrayLike, l: ArrayLike,
 def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
     """Where the image Q₁ of Q = P + l·û tends as l → ∞, for any P in front of the camera.
 
+    It exists when μ·s > 0 (μ = n·û, s = n·(P − camera); with P in front of the camera
+    that is μ·d_s > 0, a condition on û alone): Q then moves away from the camera's plane.
+
     The limit of the ray from the camera through Q is the ray along û itself, so the
-    vanishing point is camera + (h / (n·û))·û with h = −(n·camera + D): every line
+    vanishing point is camera + (d_s / (n·û))·û with d_s = −(n·camera + D): every line
     along û, wherever it starts, runs towards this one point of the screen.
 
     Parameters
@@ -692,19 +740,19 @@ def vanishing_point(u: ArrayLike, camera: ArrayLike, plane: PlaneLike) -> Point:
     cameras, single_c = validate.points(camera, "camera")
     if not (single_u and single_c):
         raise ValueError("vanishing_point takes one direction u of shape (3,) and one camera")
-    h = _check_camera(cameras, plane, True)
+    d_s = _check_camera(cameras, plane, True)
     cosine = float(directions[0] @ plane.unit_normal)
     if abs(cosine) < TOL.parallel:
         raise ValueError(
             "û is parallel to the screen: lines along û stay parallel in the image and have "
             "no vanishing point (t(l) grows linearly without bound)"
         )
-    if cosine * h[0] <= 0:
+    if cosine * d_s[0] <= 0:
         raise ValueError(
             "û points away from the screen, back past the camera: a long enough segment "
             "along û goes behind the camera, so its image has no vanishing point"
         )
-    return cameras[0] + (h[0] / (directions[0] @ plane.normal)) * directions[0]
+    return cameras[0] + (d_s[0] / (directions[0] @ plane.normal)) * directions[0]
 
 
 # --------------------------------------------------------------------------------------
@@ -719,7 +767,9 @@ def spherical_basis(theta: ArrayLike, phi: ArrayLike):
     û_θ = (cos θ cos φ, cos θ sin φ, −sin θ) and û_φ = (−sin φ, cos φ, 0) span the
     tangent plane. They are the normalised partial derivatives of the parametric
     form (see :func:`course.symbolic.spherical_basis`). At the poles (sin θ = 0)
-    ∂/∂φ vanishes; û_φ is then its limit, and the frame is still orthonormal.
+    ∂/∂φ vanishes; the formulas above still give an orthonormal frame, but it is the
+    limit only along the one meridian φ that is passed in: approaching the pole along
+    another meridian gives another û_θ and û_φ (the point is the same, the frame is not).
 
     Parameters
     ----------
@@ -782,8 +832,22 @@ def spherical_point(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLik
 def tangent_plane(centre: ArrayLike, r: float, theta: ArrayLike, phi: ArrayLike):
     """The tangent plane at P(θ, φ): normal û_r, through P.
 
-    Returns (A, B, C) = û_r and D = −û_r·P, so that the signed distance of a point to
-    the plane is its height above the sphere's surface there.
+    Returns (A, B, C) = û_r and D = −û_r·P, so that the signed distance of a point X to
+    the plane, û_r·(X − P), is its height above the *tangent plane* (not above the
+    sphere: a point of the tangent plane other than P has height 0 and lies outside the
+    sphere).
+
+    Examples
+    --------
+    On the sphere r = 2 at θ = 0.7, φ = 1.9, the point X = P + 0.7·û_θ − 1.3·û_φ lies in
+    the tangent plane (signed distance 0) but √(4 + 0.49 + 1.69) − 2 ≈ 0.486 outside the
+    sphere:
+
+    >>> plane = tangent_plane([0, 0, 0], 2.0, 0.7, 1.9)
+    >>> _, u_theta, u_phi = spherical_basis(0.7, 1.9)
+    >>> X = spherical_point([0, 0, 0], 2.0, 0.7, 1.9) + 0.7 * u_theta - 1.3 * u_phi
+    >>> round(plane.signed_distance(X), 12) == 0, round(float(np.linalg.norm(X)) - 2.0, 3)
+    (True, 0.486)
 
     Returns
     -------
@@ -824,9 +888,11 @@ class RaySphereIntersection(NamedTuple):
         re-projection), so that they lie on its surface to an ulp or two of r however
         far the eye; NaN rows when none.
     t_visible : float or (N,) float
-        What the eye sees: the smallest t ≥ 0, i.e. t1, or t2 when the eye is inside the
-        sphere; NaN when there is no intersection or the sphere is entirely behind the
-        eye (then b² − 4ac > 0, yet nothing is visible).
+        What the eye sees: the smallest t > 0 (strictly: t = 0 is the eye itself), i.e.
+        t1, or t2 when the eye is inside the sphere or on its surface looking in; NaN when
+        there is no intersection, when the sphere is entirely behind the eye (then
+        b² − 4ac > 0, yet nothing is visible), or when the eye is on the surface looking
+        out or along the tangent plane. :mod:`course.raytrace` uses the same rule.
     discriminant : float or (N,) float
         b² − 4ac of the lecture's quadratic for the unit v̂ (a = 1), = 4Δ; ±inf (or 0) where
         it lies beyond the float range (a sphere of r above ~10¹⁵⁴ or below ~10⁻¹⁵⁴), while
@@ -874,7 +940,8 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
 
     Examples
     --------
-    An eye 5 in front of the unit sphere sees it at t = 4; the ray leaves at t = 6:
+    An eye 5 from the centre of the unit sphere (4 from its surface) sees it at t = 4;
+    the ray leaves at t = 6:
 
     >>> hit = intersect_ray_sphere([0, 0, -5], [0, 0, 1], [0, 0, 0], 1.0)
     >>> hit.case, hit.t1, hit.t2, hit.t_visible
@@ -1015,7 +1082,9 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
             discriminant *= units
     discriminant[tangent] = 0.0
     code = 2 * two + tangent
-    t_visible = np.where(t1 >= 0, t1, np.where(t2 >= 0, t2, np.nan))
+    # The visibility rule of the workbook (and of course.raytrace): the first t > 0. An eye
+    # on the surface does not see the point it stands on (t = 0, or −0.0 looking out).
+    t_visible = np.where(t1 > 0, t1, np.where(t2 > 0, t2, np.nan))
     P1 = _on_sphere(eye, t1, d, centre, r)
     P2 = _on_sphere(eye, t2, d, centre, r)
     return code, t1, t2, P1, P2, t_visible, discriminant

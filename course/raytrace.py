@@ -8,8 +8,9 @@ the primary ray E + t·v̂ with v̂ = (P₁ − E)/|P₁ − E| goes through it.
 spheres (the quadratic a·t² + b·t + c = 0 of the lecture, solved in the Ray Tracing
 Gems form by :func:`course.numeric.ray_sphere_roots`) and planes (the a of
 A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0, solved by
-:func:`course.numeric.ray_plane_parameter`). The nearest hit with t > 0 is what the
-pixel shows; its brightness follows Lambert's law with the normal û_r at the hit; a
+:func:`course.numeric.ray_plane_parameter`). The nearest hit with t > 0 (the
+workbook's one visibility rule, as in ``numeric.intersect_ray_sphere(...).t_visible``) is
+what the pixel shows; its brightness follows Lambert's law with the normal û_r at the hit; a
 shadow ray from the hit towards the light decides whether the light is blocked; a
 mirror surface adds one bounce.
 
@@ -552,7 +553,10 @@ def nearest_hits(scene: Scene, origins, directions, t_min: float = 0.0):
     directions : (3,) or (N, 3) float
         Any non-zero length: normalised here, so that t is a distance.
     t_min : float
-        Hits at t ≤ t_min are ignored.
+        Hits at t ≤ t_min are ignored. The default 0 is the workbook's one visibility
+        rule, the first t > 0, also used by :func:`course.numeric.intersect_ray_sphere`
+        (``t_visible``): an eye on a sphere's surface sees its far side when it looks
+        in, and nothing of that sphere when it looks out or along the tangent plane.
 
     Returns
     -------

@@ -222,9 +222,12 @@ class PerspectiveProjection:
     """Project P and PQ from the camera onto the screen A·x + B·y + C·z + D = 0.
 
     The workbook's own helper letters (not the lecture's; ``h`` is the sphere centre's x
-    elsewhere) are p = P − camera, s = n·p (how far P is in front of the camera, times
-    |n|), μ = n·û and d_s = −(n·camera + D) (how far the screen is in front of the
-    camera, times |n|):
+    elsewhere) are p = P − camera, s = n·p (the signed depth of P, times |n|), μ = n·û and
+    d_s = −(n·camera + D) (the signed depth of the screen, times |n|). Both depths are
+    measured along n, so their signs depend on which way n points: the screen z = 2 seen
+    from the origin, written as (0, 0, −1, 2), gives s = −3 for P at z = 3 and d_s = −2.
+    What does not depend on it: P is in front of the camera ⇔ d_s·s > 0, and P₁ is P
+    pulled towards the camera by the depth ratio d_s/s.
 
     Attributes
     ----------
@@ -239,13 +242,15 @@ class PerspectiveProjection:
     t_squared : Expr
         |Q₁ − P₁|² as derived.
     t : Expr
-        The closed form |d_s|·l·|s·û − μ·p| / (|s|·|s + l·μ|): not linear in l unless μ = 0.
+        The closed form |d_s|·l·|s·û − μ·p| / (|s|·|s + l·μ|): not linear in l unless μ = 0
+        (û parallel to the screen) or s·û = μ·p (the segment lies along the line of sight
+        through P, and t = 0 for every l).
     proof : Matrix
         The numerators of (Q₁ − P₁) − d_s·l·(s·û − μ·p)/(s·(s + l·μ)) over one
         denominator, expanded: exactly the zero vector, so t = |Q₁ − P₁| is the closed form.
     t_limit : Expr
-        lim t(l) for l → ∞, derived from ``t`` under ``limit_condition`` (μ·s > 0, the
-        segment recedes from the camera): |d_s|·|s·û − μ·p| / (s·μ), the distance from
+        lim t(l) for l → ∞, derived from ``t`` under ``limit_condition`` (μ·s > 0, Q
+        moves away from the camera's plane): |d_s|·|s·û − μ·p| / (s·μ), the distance from
         P₁ to the vanishing point. For μ·s < 0 there is no such limit: t grows without
         bound as l → −s/μ (``blow_up_length``), where Q reaches the camera's plane.
     vanishing_point : Matrix
@@ -253,14 +258,21 @@ class PerspectiveProjection:
     second_derivative : Expr
         d²t/dl² of ``t_in_front``: −2·|d_s|·|s·û − μ·p|·μ / (s + l·μ)³. Its sign is
         −sign(μ·s): t is concave for a receding segment (μ·s > 0), convex for an
-        approaching one (μ·s < 0), and it is zero for every l only when μ = 0.
+        approaching one (μ·s < 0), and it is zero for every l exactly when μ = 0 (t is
+        linear) or s·û = μ·p (the segment lies along the line of sight through P: t ≡ 0).
     p, s, mu, screen_depth : Matrix, Expr, Expr, Expr
         The helpers p = P − camera, s = n·p, μ = n·û and d_s = −(n·camera + D).
-    in_front_condition : Relational
-        s·(s + l·μ) > 0: P and Q on the same side of the camera's plane, so the whole
-        segment is in front of the camera (the explicit assumption behind ``t_in_front``).
+    in_front_condition : Boolean
+        d_s·s > 0 and s·(s + l·μ) > 0: P in front of the camera (on the screen's side of
+        the camera's plane) and Q on the same side as P, so the whole segment is in front
+        of the camera.
+    same_side_condition : Relational
+        s·(s + l·μ) > 0 alone: P and Q on the same side of the camera's plane, which is
+        all that ``t_in_front`` needs. It does not look at the screen: for a segment
+        entirely behind the camera it holds too.
     t_in_front : Expr
-        ``t`` with |s|·|s + l·μ| replaced by s·(s + l·μ), exact under ``in_front_condition``.
+        ``t`` with |s|·|s + l·μ| replaced by s·(s + l·μ), exact under
+        ``same_side_condition`` (and so under ``in_front_condition``).
     limit_condition : Relational
         μ·s > 0, the condition under which ``t_limit`` is the limit of t.
     blow_up_length : Expr
@@ -290,6 +302,7 @@ class PerspectiveProjection:
     t_in_front: sp.Expr
     limit_condition: sp.Rel
     blow_up_length: sp.Expr
+    same_side_condition: sp.Rel = sp.true
 
 
 @lru_cache(maxsize=None)
@@ -339,7 +352,9 @@ def perspective_projection() -> PerspectiveProjection:
     # The explicit assumption: P and Q on the same side of the camera's plane. Then
     # s and s + l·μ have one sign, and |s|·|s + l·μ| = s·(s + l·μ) exactly; t is smooth
     # in l there, so it can be differentiated and its limit taken without |·|.
-    in_front_condition = sp.StrictGreaterThan(s * (s + l * mu), 0)
+    same_side_condition = sp.StrictGreaterThan(s * (s + l * mu), 0)
+    # In front of the camera also needs P on the screen's side: d_s and s of one sign.
+    in_front_condition = sp.And(sp.StrictGreaterThan(screen_depth * s, 0), same_side_condition)
     t_in_front = t_closed.xreplace({sp.Abs(s): s, sp.Abs(s + l * mu): s + l * mu})
     second_derivative = sp.together(sp.diff(t_in_front, l, 2))
     # l → ∞ stays in front of the camera only when μ·s > 0 (s + l·μ never changes sign).
@@ -352,7 +367,7 @@ def perspective_projection() -> PerspectiveProjection:
     return PerspectiveProjection(v_hat, w_hat, equation_a, equation_b, a_solution, b_solution,
                                  P1, Q1, t_squared, t_closed, proof, t_limit, vanishing,
                                  second_derivative, p, s, mu, screen_depth, in_front_condition,
-                                 t_in_front, limit_condition, blow_up_length)
+                                 t_in_front, limit_condition, blow_up_length, same_side_condition)
 
 
 # --------------------------------------------------------------------------------------

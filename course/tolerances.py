@@ -6,6 +6,13 @@ Every comparison with "zero" in :mod:`course.numeric` uses a field of :data:`TOL
 scaled by the size of the inputs it compares, so that the same test behaves the
 same whether the scene is measured in millimetres or in light years. Tests import
 :data:`TOL` instead of repeating literals.
+
+One rule needs no tolerance: what an eye or a pixel sees is the first hit with t > 0,
+strictly (``numeric.intersect_ray_sphere(...).t_visible`` and :mod:`course.raytrace`
+alike). t = 0 is the eye itself, so an eye on a sphere's surface sees its far side
+when it looks in and nothing of that sphere when it looks out or along the tangent
+plane. Rays that start on a surface *by rounding* (shadow rays from a hit point) are
+moved off it first instead (``raytrace.shadow_rays_blocked``'s offset).
 """
 
 from __future__ import annotations

@@ -160,8 +160,13 @@ EDGE_CASES = {
     # Inside: t1 < 0 behind the eye, the eye sees the exit point t2.
     "eye-inside": ((0, 0, 0.5), (0, 0, 1), (0, 0, 0), 1.0, "two", -1.5, 0.5, 0.5),
     "eye-at-centre": ((1, 1, 1), (1, 0, 0), (1, 1, 1), 2.0, "two", -2.0, 2.0, 2.0),
-    # The eye on the surface, looking in: it sees the point it stands on.
-    "eye-on-sphere": ((0, 0, -1), (0, 0, 1), (0, 0, 0), 1.0, "two", 0.0, 2.0, 0.0),
+    # The eye on the surface, looking in: t = 0 is the eye itself (the rule is t > 0),
+    # so it sees the far side at t = 2.
+    "eye-on-sphere": ((0, 0, -1), (0, 0, 1), (0, 0, 0), 1.0, "two", 0.0, 2.0, 2.0),
+    # Looking out: t1 = −2 and t2 = −0.0, both behind or at the eye: nothing visible.
+    "eye-on-sphere-looking-out": ((0, 0, -1), (0, 0, -1), (0, 0, 0), 1.0, "two", -2.0, 0.0, NAN),
+    # Along the tangent plane: it touches the sphere only at the eye, t = 0: nothing visible.
+    "eye-on-sphere-tangent": ((0, 0, -1), (1, 0, 0), (0, 0, 0), 1.0, "tangent", 0.0, 0.0, NAN),
     # Both intersections behind the eye: b² − 4ac > 0 yet nothing is visible.
     "sphere-behind": ((0, 0, 5), (0, 0, 1), (0, 0, 0), 1.0, "two", -6.0, -4.0, NAN),
     # Far and small: 1e10 radii away along the axis, exact in float64.
@@ -234,7 +239,7 @@ def test_case_and_roots_match_exact_sympy_roots(scene):
     allowed = 16 * EPS * scale * (1 + scale / max(float(sp.sqrt(discriminant)), 1e-300))
     assert abs(hit.t1 - float(sp.N(t1, 30))) <= allowed
     assert abs(hit.t2 - float(sp.N(t2, 30))) <= allowed
-    visible = [t for t in (t1, t2) if t >= 0]
+    visible = [t for t in (t1, t2) if t > 0]
     if visible:
         assert abs(hit.t_visible - float(sp.N(visible[0], 30))) <= allowed
     else:
@@ -366,9 +371,9 @@ def test_hit_points_lie_on_the_sphere_and_t_visible_is_the_first_t_ahead(scene):
         if hit.case == "tangent":
             allowed += TOL.tangent * r + TOL.rounding * f_length
         assert abs(np.linalg.norm(P - centre) - r) <= allowed
-    ahead = [t for t in (hit.t1, hit.t2) if t >= 0]
+    ahead = [t for t in (hit.t1, hit.t2) if t > 0]
     if ahead:
-        assert hit.t_visible == ahead[0] and hit.t_visible >= 0
+        assert hit.t_visible == ahead[0] and hit.t_visible > 0
     else:
         assert math.isnan(hit.t_visible)
 
