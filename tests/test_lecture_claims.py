@@ -260,3 +260,30 @@ def test_visible_t_is_never_zero_or_negative_zero():
     assert hit.t2 == 0.0 and math.isnan(hit.t_visible)
     many = numeric.intersect_ray_sphere([0, 0, -1], [[0, 0, 1], [0, 0, -1], [1, 0, 0]], [0, 0, 0], 1.0)
     np.testing.assert_array_equal(many.t_visible, [2.0, np.nan, np.nan])
+
+
+# --------------------------------------------------------------------------------------
+# Notebook 05: d is the distance to the ray's line; (05.5) for a v of any length
+# --------------------------------------------------------------------------------------
+
+
+def test_miss_distance_is_to_the_line_not_the_ray():
+    # E = (0, 0, 3) along +z: the centre of the unit sphere is on the line (d = 0 < r), so
+    # b² − 4ac > 0, but the roots −3 ∓ 1 are both behind the eye.
+    hit = numeric.intersect_ray_sphere([0, 0, 3], [0, 0, 1], [0, 0, 0], 1.0)
+    assert (hit.case, hit.t1, hit.t2) == ("two", -4.0, -2.0)
+    assert math.isnan(hit.t_visible)
+
+
+def test_discriminant_is_4a_times_r2_minus_d2_for_any_v():
+    quadratic = sym.ray_sphere()
+    f = sp.Matrix([sym.x_0 - sym.h, sym.y_0 - sym.k, sym.z_0 - sym.l_centre])
+    v = sp.Matrix([sym.v_x, sym.v_y, sym.v_z])
+    d_squared = f.dot(f) - f.dot(v) ** 2 / v.dot(v)  # |f|² − (v̂·f)²
+    difference = quadratic.b**2 - 4 * quadratic.a * quadratic.c - 4 * quadratic.a * (sym.r**2 - d_squared)
+    assert sp.simplify(difference) == 0
+    # Exercises 5.1–5.2: E = (0, 0, −5), v = (0, 0, 2), unit sphere: 400 − 384 = 16 = 4·4·1.
+    values = {sym.x_0: 0, sym.y_0: 0, sym.z_0: -5, sym.v_x: 0, sym.v_y: 0, sym.v_z: 2,
+              sym.h: 0, sym.k: 0, sym.l_centre: 0, sym.r: 1}
+    a, b, c = (value.subs(values) for value in (quadratic.a, quadratic.b, quadratic.c))
+    assert (a, b, c) == (4, -20, 24) and b**2 - 4 * a * c == 16 == 4 * a * (1 - d_squared.subs(values))
