@@ -233,13 +233,13 @@ def _components(X: NDArray[np.float64]):
 
 def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
                      r: float | NDArray[np.float64]):
-    """Both roots of |f + t·d̂|² = r² in the Ray Tracing Gems ch. 7 form, unchecked.
+    """Both roots of |f + t·v̂|² = r² in the Ray Tracing Gems ch. 7 form, unchecked.
 
-    With f = E − (h, k, l) and a unit d̂ the lecture's quadratic a·t² + b·t + c = 0 has
-    a = 1, b = 2 b′ with b′ = f·d̂ and c = |f|² − r². Its quarter discriminant
-    Δ = b′² − c is computed as r² − |f − (f·d̂)d̂|² (the squared distance of the centre
-    from the ray, subtracted from r²), which keeps its digits when the sphere is far
-    or small; the roots come from q = −(b′ + sign(b′)√Δ) as t = c/q and t = q, which
+    With f = E − (h, k, l) and a unit v̂ the lecture's quadratic a·t² + b·t + c = 0 has
+    a = 1, b = 2 b′ with b′ = f·v̂ and c = |f|² − r². Its quarter discriminant
+    Δ = b′² − c is computed as r² − d² with d² = |f − (f·v̂)v̂|² (d the distance of the
+    centre from the ray's line, notebook 05's (05.4)), which keeps its digits when the
+    sphere is far or small; the roots come from q = −(b′ + sign(b′)√Δ) as t = c/q and t = q, which
     avoids the cancellation in −b′ ± √Δ.
 
     Parameters
@@ -247,18 +247,19 @@ def ray_sphere_roots(f: NDArray[np.float64], d: NDArray[np.float64],
     f : (3,), (1, 3) or (N, 3) float
         E − centre: one eye for every ray (a (1, 3) row broadcasts too), or one per ray.
     d : (N, 3) float
-        Unit ray directions d̂ (= v̂).
+        Unit ray directions v̂ (the argument is called d; d alone is the distance of
+        the centre from the ray's line).
     r : float or (N,) float
         Radius.
 
     Returns
     -------
     delta : (N,) float
-        Δ = b′² − c = (b² − 4ac)/4 for a unit d̂.
+        Δ = b′² − c = (b² − 4ac)/4 for a unit v̂.
     t1, t2 : (N,) float
         t1 ≤ t2 where Δ ≥ 0; NaN where Δ < 0.
     miss_squared : (N,) float
-        |f − (f·d̂)d̂|², the squared distance at which the ray passes the centre.
+        d² = |f − (f·v̂)v̂|², the squared distance of the centre from the ray's line.
     """
     # Component by component: NumPy's (N, 1) × (N, 3) broadcasting runs an inner loop
     # of length 3 and is several times slower than three loops of length N.
@@ -1023,7 +1024,7 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
 
     With f = E − (h, k, l): the roots of the lecture's quadratic from
     :func:`ray_sphere_roots`; the case from Δ against the tangent band; the tangent
-    parameter −f·d̂ for grazing rays; P = E + t·v̂, moved onto the sphere as pbrt does,
+    parameter −f·v̂ for grazing rays; P = E + t·v̂, moved onto the sphere as pbrt does,
     P ← (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)|, so that a hit point lies on the
     surface to a few ulp of r even when the eye is far away (E + t·v̂ alone rounds in
     the eye's coordinates). Rays whose coordinates would overflow or underflow when
@@ -1068,7 +1069,7 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
     t1 = np.where(two, near, np.nan)
     t2 = np.where(two, far, np.nan)
     if np.any(tangent):
-        # Grazing rays: both roots collapse onto the closest approach t = −f·d̂.
+        # Grazing rays: both roots collapse onto the closest approach t = −f·v̂.
         closest = -(fx * d[:, 0] + fy * d[:, 1] + fz * d[:, 2])
         t1[tangent] = closest[tangent] if np.ndim(closest) else closest
         t2[tangent] = t1[tangent]
@@ -1091,8 +1092,8 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
 
 
 def _on_sphere(eye, t, d, centre, r) -> NDArray[np.float64]:
-    """E + t·d̂, re-projected onto the sphere: (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)|."""
-    # P − (h, k, l) = (E − (h, k, l)) + t·d̂ in units of r: about 1 long, so squaring it
+    """E + t·v̂, re-projected onto the sphere: (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)|."""
+    # P − (h, k, l) = (E − (h, k, l)) + t·v̂ in units of r: about 1 long, so squaring it
     # neither overflows nor underflows whatever the size of the sphere.
     offset = [(t * d[:, axis] + (eye[..., axis] - centre[axis])) / r for axis in range(3)]
     length = np.sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2])

@@ -409,7 +409,12 @@ def precision_study(distances: Iterable[float], count: int = 200, seed: int = 0,
 
 
 def format_table(results: Iterable[Measurement]) -> str:
-    """The measurements as a text table, two significant digits."""
+    """The measurements as a text table, two significant digits.
+
+    Columns: the worst and the median error of t in ulps; "radii off", the *worst* hit
+    point's distance from the sphere in radii (not a median); the true hits reported as
+    misses (of all true hits) and the true misses reported as hits.
+    """
     lines = [f"{'dist/r':>7} {'type':>7}  {'method':<17}{'worst ulp':>10}{'median':>9}"
              f"{'radii off':>10}{'false misses':>14}{'false hits':>11}"]
     for m in results:
