@@ -7,7 +7,10 @@ The lecture's notation is kept: a point P = (x₀, y₀, z₀), a plane (or scre
 A·x + B·y + C·z + D = 0 with normal n = (A, B, C), a direction û and a length l
 (so Q = P + l·û), a camera (x_c, y_c, z_c), an eye E, a ray direction v̂, a sphere
 with centre (h, k, l) and radius r, spherical angles θ (polar, from +z) and φ
-(azimuth).
+(azimuth). The workbook's own letters: d_s = −(n·camera + D) and s = n·(P − camera),
+the signed depths of the screen and of P (notebook 03), μ = n·û, and d, the distance
+from a sphere's centre to a ray's line (notebook 05). What an eye sees is the first
+hit with t > 0.
 
 Every public function accepts one point as shape ``(3,)`` or many as ``(N, 3)``;
 the results keep that shape, and many points give row by row what single calls
