@@ -130,7 +130,7 @@ def test_visible_distance_accepts_the_geometric_answer(case, answer):
 
 @pytest.mark.parametrize("feedback, phrases", [
     pytest.param(lambda: checks.distance_to_plane(19, **PLANE_LEN3),
-                 ["did not divide by √(A² + B² + C²) = 3"], id="unnormalised-normal"),
+                 ["is not a distance", "how long is (A, B, C)"], id="unnormalised-normal"),
     pytest.param(lambda: checks.distance_to_plane(-19 / 3, **PLANE_LEN3),
                  ["your a has the wrong sign", "P is on the other side of the plane",
                   "the lecture flips v̂"], id="negative-a"),
@@ -145,7 +145,7 @@ def test_visible_distance_accepts_the_geometric_answer(case, answer):
     pytest.param(lambda: checks.a_expression(-(A * x_0 + B * y_0 + C * z_0 + D) / (A**2 + B**2 + C**2)),
                  ["not by its square root"], id="a-expression-no-sqrt"),
     pytest.param(lambda: checks.orthogonal_image_length(4, **TILTED),
-                 ["cosine", "√(1 − (û·n̂)²)"], id="orthogonal-cosine"),
+                 ["cosine", "part of l·û in the plane"], id="orthogonal-cosine"),
     pytest.param(lambda: checks.orthogonal_t_of_l(l**2 / 5, TILTED["P"], TILTED["u"], TILTED["plane"]),
                  ["linear in l"], id="orthogonal-t-not-linear"),
     pytest.param(lambda: checks.perspective_t_of_l(l / 6, (1, 0, 2), (0, 0, 1), (0, 0, 0), SCREEN),
@@ -178,7 +178,7 @@ def test_visible_distance_accepts_the_geometric_answer(case, answer):
     pytest.param(lambda: checks.visible_distance(4, (0, 0, 5), (0, 0, 1), **UNIT),
                  ["behind the eye"], id="sphere-behind-eye-abs"),
     pytest.param(lambda: checks.visible_distance(-2, (0, 0, 0), (1, 0, 0), (0, 0, 0), 2),
-                 ["eye is inside the sphere", "t2"], id="eye-inside"),
+                 ["eye is inside the sphere", "Which root lies in front"], id="eye-inside"),
     pytest.param(lambda: checks.visible_distance(2, (0, 0, -5), (0, 0, 2), **UNIT),
                  ["|v| = 2", "distance only along a unit v̂"], id="non-unit-direction"),
     pytest.param(lambda: checks.visible_distance(5000.0, **FAR_SMALL),
@@ -195,7 +195,7 @@ def test_rounded_number_is_called_close():
 def test_a_number_where_nothing_is_visible_is_rejected():
     assert_wrong(checks.perspective_point([0.5, 1, 1], (2, 4, -4), (0, 0, 0), SCREEN),
                  "whether the camera can see P at all")
-    assert_wrong(checks.visible_distance(3, (0, 0, 5), (0, 0, 1), **UNIT), "only t ≥ 0")
+    assert_wrong(checks.visible_distance(3, (0, 0, 5), (0, 0, 1), **UNIT), "only t > 0")
     assert_wrong(checks.visible_distance(None, (0, 0, -5), (0, 0, 1), **UNIT),
                  "None is only for when there is nothing")
 
@@ -234,7 +234,7 @@ def visible_slide_formula_float32(E, v, centre, r):
     if disc < 0:
         return None
     for t in ((-b - np.sqrt(disc)) / 2, (-b + np.sqrt(disc)) / 2):
-        if t >= 0:
+        if t > 0:
             return float(t)
     return None
 
@@ -247,7 +247,7 @@ def visible_strict_discriminant(E, v, centre, r):
     disc = b * b - 4 * c
     if disc <= 0:  # the trap: a tangent ray treated as a miss
         return None
-    return next((float(t) for t in ((-b - math.sqrt(disc)) / 2, (-b + math.sqrt(disc)) / 2) if t >= 0), None)
+    return next((float(t) for t in ((-b - math.sqrt(disc)) / 2, (-b + math.sqrt(disc)) / 2) if t > 0), None)
 
 
 def sphere_swapped(centre, r, theta, phi):

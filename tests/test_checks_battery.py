@@ -469,7 +469,7 @@ def visible_distance(E, v, centre, r):
     delta = float(r) ** 2 - closest @ closest
     if delta < 0:
         return None
-    return next((float(t) for t in (-(f @ d) - math.sqrt(delta), -(f @ d) + math.sqrt(delta)) if t >= 0), None)
+    return next((float(t) for t in (-(f @ d) - math.sqrt(delta), -(f @ d) + math.sqrt(delta)) if t > 0), None)
 
 
 def visible_distance_quadratic_float64(E, v, centre, r):
@@ -481,7 +481,7 @@ def visible_distance_quadratic_float64(E, v, centre, r):
     if disc < 0:
         return None
     roots = sorted(((-b - math.sqrt(disc)) / 2, (-b + math.sqrt(disc)) / 2))
-    return next((t for t in roots if t >= 0), None)
+    return next((t for t in roots if t > 0), None)
 
 
 def visible_distance_absolute_t1(E, v, centre, r):
@@ -506,7 +506,7 @@ def visible_distance_not_normalised(E, v, centre, r):
     disc = b * b - 4 * a * c
     if disc < 0:
         return None
-    return next((t for t in ((-b - math.sqrt(disc)) / (2 * a), (-b + math.sqrt(disc)) / (2 * a)) if t >= 0), None)
+    return next((t for t in ((-b - math.sqrt(disc)) / (2 * a), (-b + math.sqrt(disc)) / (2 * a)) if t > 0), None)
 
 
 def visible_distance_tangent_is_miss(E, v, centre, r):
@@ -517,7 +517,7 @@ def visible_distance_tangent_is_miss(E, v, centre, r):
     disc = b * b - 4 * c
     if disc <= 0:
         return None
-    return next((t for t in ((-b - math.sqrt(disc)) / 2, (-b + math.sqrt(disc)) / 2) if t >= 0), None)
+    return next((t for t in ((-b - math.sqrt(disc)) / 2, (-b + math.sqrt(disc)) / 2) if t > 0), None)
 
 
 def visible_distance_always_t1(E, v, centre, r):
@@ -548,7 +548,7 @@ def visible_distance_float32(E, v, centre, r):
     disc = b * b - F32(4) * c
     if disc < 0:
         return None
-    return next((float(t) for t in ((-b - np.sqrt(disc)) / 2, (-b + np.sqrt(disc)) / 2) if t >= 0), None)
+    return next((float(t) for t in ((-b - np.sqrt(disc)) / 2, (-b + np.sqrt(disc)) / 2) if t > 0), None)
 
 
 def visible_distance_nan_on_miss(E, v, centre, r):

@@ -519,8 +519,22 @@ class _Case:
 
 
 def _capitalised(hint: str) -> str:
-    """Start a hint with a capital when it follows a sentence (û and θ stay as they are)."""
-    return hint[0].upper() + hint[1:] if hint[:1].isascii() else hint
+    """Start a hint with a capital when it begins with a plain word, never with a symbol.
+
+    "your a has …" becomes "Your a has …", but "b² − 4ac …", "t1 …", "t = l …", "û …" and
+    "θ …" keep their case: a letter of a formula means something in its case (B is a plane
+    coefficient, b the quadratic's). A plain word here is two or more ASCII lowercase
+    letters followed by a space or a punctuation mark.
+    """
+    word_end = 0
+    while word_end < len(hint) and "a" <= hint[word_end] <= "z":
+        word_end += 1
+    if word_end < 2:
+        return hint
+    following = hint[word_end:word_end + 1]
+    if following and not (following.isspace() or following in ",;:.!?'’"):
+        return hint
+    return hint[0].upper() + hint[1:]
 
 
 class _StopStudentFunction(BaseException):

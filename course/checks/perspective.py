@@ -105,25 +105,63 @@ def perspective_t_of_l(answer: Any, P: Any, u: Any, camera: Any, screen: Any) ->
 
     at_one = reference(1.0)
     orthogonal = float(numeric.project_segment_onto_plane(P, u, 1.0, screen)[2])
-    linear_hint = ("t(l) is not linear in perspective: ŵ contains l, so b and Q₁ depend on l "
-                   "non-linearly; a segment twice as long gives an image less than twice as long.")
+    case, success, linear_hint = _perspective_growth(P, u, camera, screen)
     traps = [
-        _Trap(lambda length: at_one * length, linear_hint + " (You scaled t(1) by l.)"),
         _Trap(lambda length: orthogonal * length,
               "that is the orthogonal projection's t(l) = l·√(1 − (û·n̂)²); in perspective, shoot "
               "the rays from the camera through P and through Q."),
     ]
+    if linear_hint is not None:
+        traps.insert(0, _Trap(lambda length: at_one * length, linear_hint + " (You scaled t(1) by l.)"))
 
     def diagnose(value: sp.Expr) -> str | None:
-        if _is_linear_in_l(value):
+        if linear_hint is not None and _is_linear_in_l(value):
             return linear_hint
         if abs(complex(value.subs(sym.l, 0).evalf())) > 1e-12:
             return "your t(0) is not 0: when l = 0, Q = P and the image is the single point P₁."
         return None
 
-    return _judge_t_of_l(answer, reference,
-                         "t(l) = |P₁Q₁| for every l: not linear in l, and it tends to a finite "
-                         "limit (the distance from P₁ to the vanishing point).", traps, diagnose)
+    return _judge_t_of_l(answer, reference, success, traps, diagnose)
+
+
+def _perspective_growth(P: Any, u: Any, camera: Any, screen: Any) -> tuple[str, str, str | None]:
+    """How t(l) grows for this data: the case, the ✓ text, and the hint for a linear answer.
+
+    With p = P − camera, s = n·p and μ = n·û (notebook 03): μ·s > 0 "receding" (t concave,
+    tending to |V − P₁|), μ·s < 0 "approaching" (t convex, unbounded as l → −s/μ), μ = 0
+    "parallel" (t = (d_s/s)·l, linear), and û ∥ p "line of sight" (t = 0 for every l). The
+    last two are linear, so for them a linear answer is no slip (hint None).
+    """
+    n, _ = _plane_numbers(screen)
+    p = np.asarray(P, dtype=float) - np.asarray(camera, dtype=float)
+    direction = _unit(u)
+    s = float(n @ p)
+    mu = float(n @ direction)
+    unit_n = n / np.linalg.norm(n)
+    linear_start = ("t(l) is not linear in perspective: ŵ contains l, so b and Q₁ depend on l "
+                    "non-linearly")
+    if np.linalg.norm(np.cross(direction, p / np.linalg.norm(p))) < 1e-12:
+        return ("line of sight",
+                "t(l) = 0 for every l: PQ lies along the camera's line of sight through P, so its "
+                "whole image is the single point P₁.", None)
+    if abs(float(direction @ unit_n)) < 1e-12:
+        return ("parallel",
+                "t(l) = |P₁Q₁| for every l: here û is parallel to the screen (μ = n·û = 0), every "
+                "point of PQ has the same depth, and t(l) is linear in l, the one case in which "
+                "perspective keeps proportions.", None)
+    if mu * s > 0:
+        return ("receding",
+                "t(l) = |P₁Q₁| for every l: not linear in l. Here Q moves away from the camera's "
+                "plane (μ·s > 0), so t grows ever slower and tends to a finite limit (the "
+                "distance from P₁ to the vanishing point).",
+                linear_start + "; here Q moves away from the camera's plane (μ·s > 0), and a "
+                "segment twice as long gives an image less than twice as long.")
+    return ("approaching",
+            "t(l) = |P₁Q₁| for every l: not linear in l. Here Q moves towards the camera's plane "
+            f"(μ·s < 0), so t grows faster and faster, without bound as l → −s/μ = {_fmt(-s / mu)}, "
+            "where Q reaches that plane.",
+            linear_start + "; here Q moves towards the camera's plane (μ·s < 0), and a segment "
+            "twice as long gives an image more than twice as long.")
 
 
 def _perspective_length_or_none(P: Any, u: Any, l: Any, camera: Any, screen: Any) -> float | None:

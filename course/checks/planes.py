@@ -35,10 +35,11 @@ def distance_to_plane(a: Any, P: Any, plane: Any) -> Feedback:
     traps = [
         _Trap(-expected, "your a has the wrong sign: P is on the other side of the plane; "
                          "the lecture flips v̂ (if a < 0 then use −v̂), and then a ≥ 0 is the distance."),
-        _Trap(abs(value), f"you did not divide by √(A² + B² + C²) = {_fmt(length)}: with an "
-                          "unnormalised normal a is not a distance; v̂ = (A, B, C)/√(A² + B² + C²)."),
-        _Trap(-abs(value), f"two slips: divide by √(A² + B² + C²) = {_fmt(length)} (v̂ must be a "
-                           "unit vector), and mind the sign rule (if a < 0 use −v̂)."),
+        _Trap(abs(value), "with an unnormalised normal a is not a distance: a counts steps of "
+                          "length |v̂| along the ray. What length must v̂ have for a to be a "
+                          "distance, and how long is (A, B, C) here?"),
+        _Trap(-abs(value), "two slips: v̂ must be a unit vector for a to be a distance (how long "
+                           "is (A, B, C) here?), and mind the sign rule (if a < 0 use −v̂)."),
     ]
     return _judge(a, lambda v: _to_float(v, "a"), expected, _same_number,
                   f"a = {_fmt(expected)} is the distance from P to the plane (v̂ is the unit normal).",
@@ -70,6 +71,10 @@ def sign_rule(v: Any, a: Any, P: Any, plane: Any) -> Feedback:
     if _same_point(v_value, expected_v) and _close(a_value, expected_a):
         return _correct(f"v̂ = {_fmt_point(expected_v)} points from P to the plane and "
                         f"a = {_fmt(expected_a)} ≥ 0 is the distance.")
+    if _same_point(v_value, expected_v) and _close(a_value, -expected_a):
+        return _wrong("your v̂ is right: it points from P towards the plane. But then the plane "
+                      "lies ahead of P along v̂, and a must not be negative: put P + a·v̂ into "
+                      "A·x + B·y + C·z + D = 0 with this v̂ and solve for a again.")
     if _same_point(np.abs(v_value), np.abs(expected_v)) and _close(abs(a_value), expected_a):
         return _wrong("P + a·v̂ is not on the plane: with this v̂ the ray goes away from the plane. "
                       "Solve A(x₀ + a·v_x) + B(y₀ + a·v_y) + C(z₀ + a·v_z) + D = 0 for a, "
@@ -90,8 +95,8 @@ def _foot_traps(P: Any, plane: Any) -> list[_Trap]:
               "your P₁ is on the wrong side: you moved P away from the plane, as far as it is "
               "from it. Solve for a; if a < 0 then use −v̂."),
         _Trap(point - value / length * n,
-              f"your v̂ was not a unit vector: P₁ = P + a·v̂ needs v̂ = (A, B, C)/√(A² + B² + C²); "
-              f"here √(A² + B² + C²) = {_fmt(length)}."),
+              "your v̂ was not a unit vector: P₁ = P + a·v̂ needs a unit v̂ along (A, B, C). "
+              "How long is (A, B, C) here?"),
         _Trap(point - value * n,
               "you used (A, B, C) as v̂ and A·x₀ + B·y₀ + C·z₀ + D as a: divide both by "
               "√(A² + B² + C²), so that v̂ is a unit vector and a a distance."),

@@ -77,17 +77,21 @@ def _visible_traps(E: Any, v: Any, centre: Any, r: Any) -> list[_Trap]:
     if hit.case == "two" and hit.t2 < 0:
         for root in (hit.t1, hit.t2, -hit.t1, -hit.t2):
             traps.append(_Trap(root, "b² − 4ac > 0, but both roots are negative: the sphere is "
-                                     "behind the eye. Only t ≥ 0 is in front of the eye: what does "
+                                     "behind the eye. Only t > 0 is in front of the eye: what does "
                                      "the eye see of this sphere?"))
-    if hit.case == "two" and hit.t1 < 0 <= hit.t2:
-        traps.append(_Trap(hit.t1, "t1 < 0 is behind the eye: the eye is inside the sphere and "
-                                   "sees P2, at t2 ≥ 0."))
-        traps.append(_Trap(-hit.t1, "|t1| is not a hit in front of the eye: the eye is inside the "
-                                    "sphere; it sees P2 at t2 ≥ 0."))
+    if hit.case == "two" and hit.t1 < 0 < hit.t2:
+        traps.append(_Trap(hit.t1, "t1 < 0 is behind the eye: the eye is inside the sphere. "
+                                   "Which root lies in front of it?"))
+        traps.append(_Trap(-hit.t1, "|t1| is not a hit in front of the eye: t1 < 0 lies behind it, "
+                                    "because the eye is inside the sphere. Which root lies in front?"))
+    if hit.case in ("two", "tangent") and (_is_eye(hit.t1) or _is_eye(hit.t2)):
+        traps.append(_Trap(0.0, "t = 0 is the eye itself: an eye on the sphere's surface does not "
+                                "see the point it stands on. Is there a root t > 0?"))
     if not _close(length, 1.0) and not math.isnan(hit.t_visible):
         traps.append(_Trap(hit.t_visible / length,
                            f"that t is the root for |v| = {_fmt(length)}: t is a distance only along "
-                           "a unit v̂ (then a = v̂·v̂ = 1); normalise v first, or multiply t by |v|."))
+                           "a unit v̂ (then a = v̂·v̂ = 1). Your root counts steps of length |v| "
+                           "along the ray: how far from the eye is that?"))
     if np.asarray(E).dtype == np.float32 or np.asarray(centre).dtype == np.float32:
         single = _slide_formula_float32(E, v, centre, r)
         if single is None or not _same_number(single, hit.t_visible):
@@ -112,22 +116,27 @@ def _slide_formula_float32(E: Any, v: Any, centre: Any, r: Any) -> float | None:
         return None
     with np.errstate(all="ignore"):
         roots = [(-b - np.sqrt(discriminant)) / (2 * a), (-b + np.sqrt(discriminant)) / (2 * a)]
-    visible = [float(t) for t in roots if t >= 0]
+    visible = [float(t) for t in roots if t > 0]
     return visible[0] if visible else None
+
+
+def _is_eye(t: float) -> bool:
+    """Whether a root is t = 0 (or −0.0): the eye itself, on the sphere's surface."""
+    return not math.isnan(t) and t == 0
 
 
 @_exercise
 def visible_distance(t: Any, E: Any, v: Any, centre: Any, r: Any) -> Feedback:
     """Exercise: the distance from the eye to the point it sees on the sphere, or None."""
     expected = _visible_or_none(E, v, centre, r)
-    success = (f"t = {_fmt(expected)}: the nearest point with t ≥ 0, a distance along the unit v̂."
+    success = (f"t = {_fmt(expected)}: the nearest point with t > 0, a distance along the unit v̂."
                if expected is not None else "None: the eye sees nothing of this sphere.")
     return _judge(t, _optional(lambda value: _to_float(value, "t")), expected, _same_number,
                   success, _visible_traps(E, v, centre, r),
                   _closeness(expected, "that is not what the eye sees: check the signs of both roots; "
-                                            "only t ≥ 0 lies in front of the eye."),
+                                            "only t > 0 lies in front of the eye (t = 0 is the eye itself)."),
                   otherwise="that is not the visible t: solve a·t² + b·t + c = 0 for the unit v̂ "
-                            "and take the smallest root t ≥ 0.")
+                            "and take the smallest root t > 0.")
 
 
 _FAR = np.float32
@@ -165,6 +174,10 @@ _VISIBLE_ASYMMETRIC = (
           "a far, small sphere in float64: centre (0.02, 0, 1000), r = 0.05"),
     _Case((np.array([0.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -800.0]), 0.5),
           "a far, small sphere behind the eye: centre (0, 0, −800), r = 0.5"),
+    _Case((np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 2.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "the eye on the unit sphere's surface, E = (0, 0, −1), looking in along v = (0, 0, 2)"),
+    _Case((np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 0.0]), 1.0),
+          "the eye on the unit sphere's surface, E = (0, 0, −1), looking out along −z"),
 )
 
 

@@ -25,7 +25,8 @@ def _orthogonal_traps(P: Any, u: Any, l: Any, plane: Any) -> list[_Trap]:
     raw_in_plane = raw - (raw @ n) / (n @ n) * n
     traps = [
         _Trap(length * cosine, "you kept the part of PQ along the normal (l·|û·n̂|, a cosine); "
-                               "the image keeps the part in the plane: t = l·√(1 − (û·n̂)²)."),
+                               "the image keeps the part of l·û in the plane: take away the part "
+                               "along n̂ and measure what is left."),
         _Trap(length, "t = l only when PQ is parallel to the plane; shoot a ray ⊥ to the plane "
                       "from P and from Q and measure P₁Q₁."),
     ]
@@ -61,7 +62,8 @@ def orthogonal_t_of_l(answer: Any, P: Any, u: Any, plane: Any) -> Feedback:
     traps = [
         _Trap(lambda length: length * cosine,
               "you kept the part along the normal (l·|û·n̂|, a cosine); the image "
-              "keeps the part in the plane: t = l·√(1 − (û·n̂)²)."),
+              "keeps the part of l·û in the plane: take away the part along n̂ and measure "
+              "what is left."),
         _Trap(lambda length: length,
               "t = l only when PQ is parallel to the plane; measure P₁Q₁ with the rays ⊥ "
               "to the plane from P and from Q."),

@@ -114,7 +114,8 @@ def spherical_basis_vector(answer: Any, name: str) -> Feedback:
     def traps() -> Iterator[_Trap]:
         # A generator: the swapped basis (a slow derivation) is derived only for a wrong answer.
         yield _Trap(list(-expected), f"with your û_{letter} the basis (û_r, û_θ, û_φ) is left-handed: "
-                                     "û_r × û_θ must equal +û_φ. Flip its sign.")
+                                     "û_r × û_θ must equal +û_φ. Which way does P move when "
+                                     f"{letter} grows a little? û_{letter} points that way.")
         swapped = sym.spherical_basis(sym.phi, sym.theta)
         yield _Trap(list(swapped.u_theta if name == "theta" else swapped.u_phi),
                     "you swapped θ and φ: θ is the polar angle from +z, φ the azimuth; with them "
@@ -162,17 +163,22 @@ def tangent_plane(coefficients: Any, centre: Any, r: Any, theta: Any, phi: Any) 
             raise _Unusable("A = B = C = 0 is no plane: its normal (A, B, C) is the zero vector")
         return row / size
 
+    on_sphere = middle + float(r) * u_r
     traps = [
-        _Trap(np.append(u_r, float(u_r @ middle)),
-              "your plane goes through the reflection of P: D = −û_r·P, with a minus sign."),
+        _Trap(np.append(u_r, float(u_r @ on_sphere)),
+              "your D has the wrong sign: with D = +û_r·P the plane goes through −P (P mirrored "
+              "through the origin), not through P. Put P into A·x + B·y + C·z + D: for a plane "
+              "through P it must give 0."),
         _Trap(np.append(u_r, -float(u_r @ middle)),
-              "your plane goes through the centre, not through P: D = −û_r·P with P = (h, k, l) + r·û_r."),
+              "your plane goes through the centre (h, k, l), not through P: which point does the "
+              "tangent plane touch, and how far is it from the centre along û_r?"),
     ]
 
     def diagnose(value: np.ndarray) -> str | None:
         if np.linalg.norm(np.cross(value[:3], u_r)) > RELATIVE * float(np.linalg.norm(value[:3])):
             return "your normal (A, B, C) is not along û_r: the outward normal at P is û_r."
-        return "your normal is right, but the plane does not go through P: D = −(A, B, C)·P."
+        return ("your normal is right, but the plane does not go through P: put P into "
+                "A·x + B·y + C·z + D; for a plane through P it gives 0.")
 
     return _judge(coefficients, read, expected, same,
                   f"(A, B, C, D) = {_fmt_point(expected)} (or any non-zero multiple): normal û_r, "
