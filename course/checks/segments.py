@@ -33,7 +33,7 @@ def _orthogonal_traps(P: Any, u: Any, l: Any, plane: Any) -> list[_Trap]:
     if not _close(float(np.linalg.norm(raw)), 1.0):
         traps.append(_Trap(length * float(np.linalg.norm(raw_in_plane)),
                            "û must be a unit vector for Q = P + l·û to be at distance l from P: "
-                           "normalise u first."))
+                           "how far from P is the Q you used?"))
     return traps
 
 
