@@ -136,6 +136,12 @@ def test_sign_rule_right_v_wrong_sign_of_a_says_v_is_right():
     assert "your v̂ is right" in text and "goes away from the plane" not in text
 
 
+def test_sign_rule_right_v_wrong_sign_of_a_with_the_exercise_data():
+    # Exercise 1.3: P = (2, 2, 2), x + 2y + 2z − 3 = 0, n·P + D = 7: v̂ = −n̂ and a = 7/3.
+    status, text = verdict(checks.sign_rule(-np.array([1, 2, 2]) / 3, -7 / 3, P=(2, 2, 2), plane=(1, 2, 2, -3)))
+    assert status == "wrong" and "your v̂ is right" in text and "goes away" not in text
+
+
 def test_sign_rule_wrong_v_positive_a_says_the_ray_goes_away():
     status, text = verdict(checks.sign_rule(np.array([1, 2, 2]) / 3, 19 / 3, **SIGN_RULE))
     assert status == "wrong" and "goes away from the plane" in text
