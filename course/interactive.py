@@ -84,6 +84,14 @@ SLIDER_WIDTH = "26em"
 #: The controls column is never narrower than this: the widest row of numbers, e.g.
 #: "P₁ = P + a·v̂  (-1.234, -1.234, -1.234)", fits in it.
 CONTROLS_MIN_WIDTH = "27em"
+#: The figure beside the controls: it takes the width they leave, between these two
+#: (it keeps its shape, so its height follows). At 1280×720 with the file browser open
+#: the notebook's outputs are about 850 px wide and 600 px tall: a figure of about
+#: 470 × 350 px beside the controls keeps the whole explorer (figure, sliders and
+#: numbers) on the screen at once. Where even the narrowest figure does not fit beside
+#: the controls (a narrow window), the controls go under it.
+FIGURE_MIN_WIDTH = "300px"
+FIGURE_MAX_WIDTH = f"{WINDOW_SIZE[0]}px"
 #: Two slider values closer than this many steps are one value up to rounding.
 STALE_ECHO_TOLERANCE = 1e-6
 
@@ -179,15 +187,21 @@ def _primitives():
 # --------------------------------------------------------------------------------------
 
 
+def _three_decimals(number: float) -> str:
+    """``number`` with three decimals, never a negative zero ("−0.000" reads as a sign error)."""
+    text = f"{number:.3f}"
+    return "0.000" if text == "-0.000" else text
+
+
 def _format_number(value) -> str:
     if isinstance(value, str):
         return html.escape(value)
     array = np.asarray(value, dtype=float)
     if array.ndim == 0:
-        return "—" if np.isnan(array) else f"{float(array):.3f}"
+        return "—" if np.isnan(array) else _three_decimals(float(array))
     if np.any(np.isnan(array)):
         return "—"
-    return "(" + ", ".join(f"{float(x):.3f}" for x in array) + ")"
+    return "(" + ", ".join(_three_decimals(float(x)) for x in array) + ")"
 
 
 class Explorer:
@@ -261,10 +275,10 @@ class Explorer:
         for slider in self.sliders.values():
             slider.observe(self._on_slider, names="value")
         heading = widgets.HTML(f"<b>{html.escape(title)}</b>")
-        # The controls keep their natural width (they never shrink and cut a number off);
-        # the row wraps, so that where the figure and the controls do not fit side by
-        # side (a projector at 1280×720 with the file browser open) the controls go
-        # under the figure.
+        # The controls keep their natural width (they never shrink and cut a number off)
+        # and the figure takes the rest of the row (see FIGURE_MIN_WIDTH); the row wraps,
+        # so that where even the narrowest figure does not fit beside the controls the
+        # controls go under the figure.
         controls = widgets.VBox([*self.sliders.values(), self.readout],
                                 layout=widgets.Layout(flex="0 0 auto", width="auto",
                                                       min_width=CONTROLS_MIN_WIDTH,
@@ -284,10 +298,13 @@ class Explorer:
 
         if self.backend == "static":
             width, height = self.plotter.window_size
-            # At most as wide as the notebook (it scales down, keeping its shape).
+            # It grows into the width the controls leave beside it, up to its own size,
+            # and keeps its shape (see FIGURE_MIN_WIDTH).
             return widgets.Image(format="png", width=width, height=height,
-                                 layout=widgets.Layout(max_width="100%", height="auto",
-                                                       flex="0 1 auto"))
+                                 layout=widgets.Layout(flex=f"1 1 {FIGURE_MIN_WIDTH}",
+                                                       min_width=FIGURE_MIN_WIDTH,
+                                                       max_width=f"min({FIGURE_MAX_WIDTH}, 100%)",
+                                                       width="auto", height="auto"))
         try:
             from trame_pyvista import show_trame
         except ImportError:
@@ -463,7 +480,10 @@ class Explorer:
                             f"<code>{_format_number(self.numbers[key])}</code></td></tr>")
         message = self.numbers.get("message")
         note = f"<p style='max-width:26em'>{html.escape(message)}</p>" if message else ""
-        return f"<table>{''.join(rows)}</table>{note}"
+        # Compact rows (no spacing between cells, a tight line height): the table sits
+        # beside the figure, and all of it must be on a 1280×720 screen with the sliders.
+        return (f"<table class='course-readout' style='border-collapse:collapse; "
+                f"line-height:1.35'>{''.join(rows)}</table>{note}")
 
     def screenshot(self, path) -> None:
         """Save the current picture as a PNG file (to look at it, or for a handout)."""

@@ -20,3 +20,8 @@ c.LabApp.custom_css = True
 # Where /custom/custom.css is served from (the default is the user's own config folder;
 # ServerApp.static_custom_path is not configurable, its tornado setting is).
 c.ServerApp.tornado_settings = {"static_custom_path": [str(HERE / "custom")]}
+# The one lab extension of the workbook (labextensions/course-rise-widgets): it lets the
+# explorers' sliders (ipywidgets) run in the RISE slideshow, whose page lacks a package
+# ipywidgets' widget manager asks for (see its static/remoteEntry.js). LabServerApp, so
+# that JupyterLab serves it and RISE's page loads it too.
+c.LabServerApp.extra_labextensions_path = [str(HERE / "labextensions")]
