@@ -7,6 +7,9 @@
   file names have its whole width. A user's own settings still win over these defaults.
 * It loads custom/custom.css beside this file: file names shown whole (long ones on two
   lines) instead of cut off, and output text wrapped between words, not inside them.
+  (The RISE slideshow loads notebooks/rise.css instead.)
+* It loads the lab extension in labextensions/ beside this file, which lets ipywidgets
+  (the explorers of notebook 08) run in the RISE slideshow.
 """
 
 from pathlib import Path

@@ -18,6 +18,21 @@ Then, for each of the three explorers:
   (notebook 08 sets z₀ = 2.5, l = 4 and aim up = 10°), also after the browser has
   drawn the sliders and sent its first messages back.
 
+Each explorer fits that screen whole: scrolled to its top, its figure, every slider and
+every number are inside the notebook's visible area at once (the figure sits beside the
+controls, at the width they leave).
+
+Then the same notebook is presented as slides (RISE, Alt + R), with the cells' widgets
+live:
+
+* in the panel Alt + R opens, the three explorers are widgets (sliders and numbers), not
+  the static picture of their state;
+* in the slideshow at 1280×720 (what the panel's full-screen button shows), each
+  explorer's slide holds the whole explorer on the screen, clear of the navigation
+  arrows;
+* dragging a slider there moves the numbers and the figure: the table shows new values
+  and the figure's pixels change.
+
 The same page checks the workbook's JupyterLab set-up (``jupyter-config/``) on that
 screen: every file name in the file browser is shown whole, and output text wraps
 between words, not inside them.
@@ -33,12 +48,18 @@ import re
 
 import pytest
 
+import io
+import time
+
 from test_browser import (ARTIFACTS, ROOT, _run_all_cells, _wait_for_all_cells,  # noqa: F401
                           browser, chromium_path, lab_server)
 
 SCREEN = {"width": 1280, "height": 720}
 NOTEBOOK = ROOT / "notebooks" / "08_in_the_lecture_hall.ipynb"
 SETTLE_MS = 3_000  # the browser's first slider messages reach the kernel and come back
+TITLES = ["A point onto a plane", "Perspective: a segment seen from a camera",
+          "A ray aimed at a sphere"]
+MAX_STEPS = 200  # slides and fragments of notebook 08, with room to spare
 
 # A number of the read-out table: one value or a point, three decimals each, or a word.
 NUMBER = re.compile(r"^(—|-?\d+\.\d{3}|\((-?\d+\.\d{3}, ){2}-?\d+\.\d{3}\)|[a-z]+)$")
@@ -227,3 +248,169 @@ def test_a_slider_moved_after_set_moves_the_numbers(explorers_page):
                .some(cell => cell.textContent.trim() === '2.450')""",
         arg=plane.element_handle(), timeout=30_000, polling=200)
     assert _slider_readouts(plane)[2] == "2.45"
+
+
+# The boxes of an explorer's parts: its figure, every slider and every row of numbers.
+_PARTS = """(root) => {
+    const box = element => {
+        const r = element.getBoundingClientRect();
+        return {left: r.left, top: r.top, right: r.right, bottom: r.bottom};
+    };
+    return [['figure', root.querySelector('.widget-image')],
+            ...[...root.querySelectorAll('.widget-slider')].map((e, i) => [`slider ${i}`, e]),
+            ...[...root.querySelectorAll('.widget-html-content tr')].map(
+                e => [`row "${e.textContent.trim().slice(0, 24)}"`, e])]
+        .map(([name, element]) => ({name, ...box(element)}));
+}"""
+
+
+def _outside(parts: list[dict], area: dict) -> list[str]:
+    return [f"{part['name']} at ({part['left']:.0f}, {part['top']:.0f})"
+            f"..({part['right']:.0f}, {part['bottom']:.0f})" for part in parts
+            if part["left"] < area["left"] - 1 or part["right"] > area["right"] + 1
+            or part["top"] < area["top"] - 1 or part["bottom"] > area["bottom"] + 1]
+
+
+@pytest.mark.parametrize("index", range(3), ids=["point-onto-plane", "perspective", "ray-sphere"])
+def test_a_whole_explorer_is_on_the_screen_at_once(explorers_page, index):
+    """Scrolled to its top, figure, sliders and numbers are all in the notebook's view."""
+    page = explorers_page
+    explorer = _explorers(page)[index]
+    explorer.evaluate("element => element.scrollIntoView({block: 'start'})")
+    page.wait_for_timeout(300)
+    area = explorer.evaluate("""element => {
+        const r = element.closest('.jp-NotebookPanel-notebook').getBoundingClientRect();
+        return {left: r.left, top: r.top, right: Math.min(r.right, window.innerWidth),
+                bottom: Math.min(r.bottom, window.innerHeight)};
+    }""")
+    parts = explorer.evaluate(_PARTS)
+    page.screenshot(path=str(ARTIFACTS / f"explorer{index}-whole-1280x720.png"))
+    assert len(parts) >= 1 + 4 + 6
+    assert _outside(parts, area) == [], f"{TITLES[index]}: parts outside the notebook's view"
+
+
+# --------------------------------------------------------------------------------------
+# The explorers in the slideshow (RISE). These tests come last: Alt + R splits the page.
+# --------------------------------------------------------------------------------------
+
+
+def _present_slide(page):
+    return page.locator(".reveal .slides section.present").last
+
+
+def _go_to_explorer_slide(page, title: str):
+    """Step with the space bar to the slide of the explorer ``title``, every fragment
+    shown; the slide's element."""
+    for _ in range(MAX_STEPS):
+        slide = _present_slide(page)
+        headings = slide.locator(".widget-html-content b", has_text=title)
+        if headings.count():
+            while slide.locator(".fragment:not(.visible)").count():
+                page.keyboard.press("Space")
+                page.wait_for_timeout(100)
+            page.wait_for_timeout(500)
+            return slide.element_handle()
+        page.keyboard.press("Space")
+        page.wait_for_timeout(80)
+    raise AssertionError(f"no slide shows the explorer {title!r}")
+
+
+def _changed_fraction(before: bytes, after: bytes) -> float:
+    """The fraction of pixels that differ clearly between two screenshots."""
+    import numpy as np
+    from PIL import Image
+
+    first, second = (np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+                     for png in (before, after))
+    assert first.shape == second.shape
+    return float((np.abs(first - second).sum(axis=2) > 30).mean())
+
+
+@pytest.fixture(scope="module")
+def slideshow(explorers_page):
+    """Notebook 08 as slides at 1280×720, after Run All, in the same kernel.
+
+    Alt + R (which saves the notebook first, so the slideshow finds the explorers'
+    widgets in the kernel) opens the panel beside the notebook; the same slideshow at
+    full size is what the panel's full-screen button shows, opened here in a page of
+    its own (a headless browser has no full screen).
+    """
+    page = explorers_page
+    page.locator(".jp-NotebookPanel .jp-Cell").first.click()
+    page.keyboard.press("Escape")  # command mode, where Alt + R is bound
+    page.keyboard.press("Alt+r")
+    deadline = time.monotonic() + 30
+    panel = None
+    while panel is None and time.monotonic() < deadline:
+        panel = next((frame for frame in page.frames if "/rise/" in frame.url), None)
+        page.wait_for_timeout(250)
+    assert panel is not None, "Alt + R did not open the RISE slides"
+    panel.wait_for_selector(".reveal .slides > section", timeout=30_000)
+    base = page.url.split("/lab/")[0]
+    full = page.context.new_page()
+    try:
+        full.goto(f"{base}/rise/{NOTEBOOK.name}", timeout=60_000)
+        full.wait_for_selector(".reveal .slides > section.present", timeout=60_000)
+        full.wait_for_selector(".reveal .widget-image", timeout=60_000)
+        full.wait_for_timeout(1_500)
+        full.locator(".reveal").click(position={"x": 5, "y": 5})
+        yield panel, full
+    except BaseException:
+        full.screenshot(path=str(ARTIFACTS / "explorers-slides-1280x720-failure.png"))
+        raise
+    finally:
+        full.close()
+
+
+def test_the_explorers_are_widgets_in_the_slideshow_panel(slideshow, explorers_page):
+    """Not the static picture of their state: sliders, numbers and the widget's figure."""
+    panel, _ = slideshow
+    panel.wait_for_selector(".reveal .widget-image", timeout=60_000)
+    explorers = panel.locator(".jp-OutputArea-output", has=panel.locator(".widget-image"))
+    assert explorers.count() == 3
+    for index in range(3):
+        assert explorers.nth(index).locator(".widget-slider").count() >= 4
+        assert explorers.nth(index).locator(".widget-html-content td").count() >= 12
+    text = panel.locator(".reveal").inner_text()
+    assert "Error displaying widget" not in text
+    explorers_page.screenshot(path=str(ARTIFACTS / "explorers-slideshow-panel-1280x720.png"))
+
+
+@pytest.mark.parametrize("index", range(3), ids=["point-onto-plane", "perspective", "ray-sphere"])
+def test_an_explorer_slide_shows_the_whole_explorer(slideshow, index):
+    _, page = slideshow
+    slide = _go_to_explorer_slide(page, TITLES[index])
+    output = slide.query_selector(".jp-OutputArea-output:has(.widget-image)")
+    parts = output.evaluate(_PARTS)
+    page.screenshot(path=str(ARTIFACTS / f"explorer{index}-slide-1280x720.png"))
+    screen = {"left": 0, "top": 0, "right": SCREEN["width"], "bottom": SCREEN["height"]}
+    assert _outside(parts, screen) == [], f"{TITLES[index]}: parts off the slide"
+    arrows = page.locator(".reveal .controls").bounding_box()
+    under = [part["name"] for part in parts
+             if part["right"] > arrows["x"] and part["bottom"] > arrows["y"]]
+    assert under == [], f"{TITLES[index]}: under the navigation arrows"
+
+
+def test_dragging_a_slider_in_the_slideshow_moves_the_numbers_and_the_figure(slideshow):
+    _, page = slideshow
+    slide = _go_to_explorer_slide(page, TITLES[2])
+    output = slide.query_selector(".jp-OutputArea-output:has(.widget-image)")
+    figure = output.query_selector(".widget-image")
+    table = output.query_selector_all(".widget-html-content")[-1]
+    numbers_before, picture_before = table.inner_text(), figure.screenshot()
+    handle = output.query_selector_all(".widget-slider .noUi-handle")[1]  # aim up
+    box = handle.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 30, y, steps=6)
+    page.mouse.up()
+    page.wait_for_function("([element, old]) => element.innerText !== old",
+                           arg=[table, numbers_before], timeout=30_000, polling=200)
+    page.wait_for_timeout(1_000)  # the new picture arrives after the numbers
+    picture_after = figure.screenshot()
+    page.screenshot(path=str(ARTIFACTS / "explorer2-slide-after-drag-1280x720.png"))
+    readouts = [element.inner_text() for element in output.query_selector_all(".widget-readout")]
+    assert float(readouts[1]) > 10.0, f"aim up still shows {readouts[1]}"
+    assert table.inner_text() != numbers_before
+    assert _changed_fraction(picture_before, picture_after) > 0.002, "the figure did not change"

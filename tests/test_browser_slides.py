@@ -9,6 +9,17 @@ fragments included (they keep their place in the layout): no slide may reach bel
 bottom of the viewport. A screenshot of the tallest slide of each notebook, all its
 fragments shown, goes to ``test-artifacts/browser/``.
 
+On the same walk through the slides, every slide must be readable from the back of the
+hall (the rules are in ``notebooks/rise.css``, which RISE loads; JupyterLab's custom.css
+is not loaded there):
+
+* no "Click to add a cell." bar (JupyterLab's notebook footer) on the screen;
+* no line of output text broken between two letters of a word ("cannot se" / "e it");
+* no text and no picture under the navigation arrows in the bottom right corner.
+
+The explorers of notebook 08, live in the slideshow, are tested in
+``test_browser_explorers.py`` (they need the notebook's cells run first).
+
 RISE may save the notebook it presents; the committed file is restored afterwards.
 """
 
@@ -51,6 +62,66 @@ _MEASURE = """() => {
 }"""
 
 
+# On the slide on show: the notebook footers on the screen, the output lines broken
+# inside a word (a few characters either side of the break, "|"), and the text or
+# pictures under the navigation arrows.
+_READABILITY = r"""() => {
+    const slides = [...document.querySelectorAll('.reveal .slides > section')];
+    const h = slides.findIndex(s => s.classList.contains('present'));
+    if (h < 0) return null;
+    let current = slides[h];
+    const vertical = [...current.querySelectorAll(':scope > section')];
+    let v = 0;
+    if (vertical.length) { v = vertical.findIndex(s => s.classList.contains('present')); current = vertical[v]; }
+    const visible = box => box.width > 0 && box.height > 0;
+    // JupyterLab's notebook footer ("Click to add a cell.") anywhere on the screen.
+    const footers = [...document.querySelectorAll('.jp-Notebook-footer')]
+        .filter(element => visible(element.getBoundingClientRect())).length;
+    // Lines of output text broken between two letters of a word.
+    const midWord = [];
+    for (const pre of current.querySelectorAll('.jp-OutputArea-output pre')) {
+        const walker = document.createTreeWalker(pre, NodeFilter.SHOW_TEXT);
+        let previous = null;  // [character, top] of the character before
+        for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+            const text = node.textContent.slice(0, 4000);
+            for (let i = 0; i < text.length; i++) {
+                const range = document.createRange();
+                range.setStart(node, i); range.setEnd(node, i + 1);
+                const rects = range.getClientRects();
+                if (!rects.length) continue;
+                const top = rects[0].top;
+                const character = text[i];
+                if (previous && top > previous[1] + 2 && /[\p{L}\p{N}]/u.test(character)
+                        && /[\p{L}\p{N}]/u.test(previous[0])) {
+                    midWord.push(text.slice(Math.max(0, i - 12), i) + '|' + text.slice(i, i + 12));
+                }
+                if (character === '\n') previous = null; else previous = [character, top];
+            }
+        }
+    }
+    // Text lines and pictures under the navigation arrows (bottom right).
+    const arrows = document.querySelector('.reveal .controls');
+    const under = [];
+    if (arrows) {
+        const a = arrows.getBoundingClientRect();
+        const overlaps = r => visible(r) && r.right > a.left && r.left < a.right && r.bottom > a.top && r.top < a.bottom;
+        const walker = document.createTreeWalker(current, NodeFilter.SHOW_TEXT);
+        for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+            if (!node.textContent.trim()) continue;
+            const range = document.createRange();
+            range.selectNodeContents(node);
+            for (const r of range.getClientRects()) if (overlaps(r)) { under.push(node.textContent.trim().slice(0, 40)); break; }
+        }
+        for (const picture of current.querySelectorAll('img, canvas')) {
+            if (overlaps(picture.getBoundingClientRect())) under.push('a picture');
+        }
+    }
+    const heading = current.querySelector('h1, h2, h3');
+    return {h, v, title: heading ? heading.textContent.trim().slice(0, 60) : '', footers, midWord, under,
+            shown: current.querySelectorAll('.fragment.visible').length};
+}"""
+
+
 def _lecture_notebooks() -> list[Path]:
     return sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
@@ -61,10 +132,12 @@ def _slide_count(notebook: Path) -> int:
                if cell["metadata"].get("slideshow", {}).get("slide_type") in ("slide", "subslide"))
 
 
-def _tallest_slides(page, screenshot: Path) -> dict[tuple[int, int], dict]:
+def _tallest_slides(page, screenshot: Path,
+                    unreadable: dict | None = None) -> dict[tuple[int, int], dict]:
     """Step through the whole slideshow; the lowest bottom seen on each slide.
 
-    The screenshot shows the tallest slide with its last fragment.
+    The screenshot shows the tallest slide with its last fragment. What makes a slide
+    hard to read (see ``_READABILITY``) goes into ``unreadable``, by slide.
     """
     seen: dict[tuple[int, int], dict] = {}
     previous = None
@@ -73,6 +146,12 @@ def _tallest_slides(page, screenshot: Path) -> dict[tuple[int, int], dict]:
         state = page.evaluate(_MEASURE)
         assert state is not None, "the slideshow shows no slide"
         key = (state["h"], state["v"])
+        if unreadable is not None:
+            readability = page.evaluate(_READABILITY)
+            found = {name: readability[name] for name in ("footers", "midWord", "under")
+                     if readability[name]}
+            if found:
+                unreadable[(key, state["title"])] = found
         if key not in seen or state["bottom"] > seen[key]["bottom"]:
             seen[key] = state
         if state["bottom"] >= tallest:
@@ -104,7 +183,9 @@ def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F
             pass
         page.wait_for_timeout(1_500)  # MathJax typesets the formulas
         page.locator(".reveal").click(position={"x": 5, "y": 5})
-        slides = _tallest_slides(page, ARTIFACTS / f"{notebook.stem}-tallest-slide-1280x720.png")
+        unreadable: dict = {}
+        slides = _tallest_slides(page, ARTIFACTS / f"{notebook.stem}-tallest-slide-1280x720.png",
+                                 unreadable)
         assert len(slides) == _slide_count(notebook), (
             f"stepped through {len(slides)} slides, the notebook has {_slide_count(notebook)}")
         too_tall = {key: state for key, state in slides.items()
@@ -113,6 +194,12 @@ def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F
             f"{notebook.name}: slides reaching below {SCREEN['height']} px: "
             + "; ".join(f"{key} '{state['title']}' to {state['bottom']:.0f} px"
                         for key, state in sorted(too_tall.items())))
+        # footers: JupyterLab's "Click to add a cell." bar; midWord: output lines broken
+        # inside a word; under: text or pictures under the navigation arrows.
+        assert not unreadable, (
+            f"{notebook.name}: slides hard to read: "
+            + "; ".join(f"{key} '{title}': {found}"
+                        for (key, title), found in sorted(unreadable.items())))
     finally:
         context.close()
         if notebook.read_bytes() != committed:

@@ -316,3 +316,29 @@ def test_explorer_controls_wrap_under_the_figure_when_narrow(point_explorer):
     view, controls = row.children
     assert view is point_explorer.view
     assert controls.layout.flex.startswith("0 0")
+
+
+def test_the_figure_takes_the_width_the_controls_leave(point_explorer):
+    """The figure grows beside the controls between a minimum and its own width, and
+    keeps its shape (the browser test measures the whole explorer at 1280×720)."""
+    layout = point_explorer.view.layout
+    assert layout.flex.startswith("1 1")
+    assert layout.min_width == interactive.FIGURE_MIN_WIDTH
+    assert str(interactive.WINDOW_SIZE[0]) in layout.max_width
+    assert layout.height == "auto"
+
+
+@pytest.mark.parametrize("number", [-0.0, -1e-12, -0.0004])
+def test_no_negative_zero_in_the_numbers(number):
+    # Each rounds to zero at three decimals: a reader sees "0.000", not "-0.000".
+    assert interactive._format_number(number) == "0.000"
+    assert interactive._format_number([number, 1.0, number]) == "(0.000, 1.000, 0.000)"
+    assert interactive._format_number(-0.0005001) == "-0.001"  # a real negative stays
+
+
+def test_a_flat_plane_through_the_origin_shows_D_as_zero(point_explorer):
+    # tilt 0 and offset 0: the plane z = 0, D = −offset = −0.0 in floating point.
+    point_explorer.set(tilt=0.0, offset=0.0)
+    assert math.copysign(1.0, point_explorer.numbers["D"]) == -1.0  # the value is −0.0
+    assert "-0.000" not in point_explorer.readout.value
+    assert "<code>0.000</code>" in point_explorer.readout.value
