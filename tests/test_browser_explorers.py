@@ -351,7 +351,7 @@ def slideshow(explorers_page):
     try:
         full.goto(f"{base}/rise/{NOTEBOOK.name}", timeout=60_000)
         full.wait_for_selector(".reveal .slides > section.present", timeout=60_000)
-        full.wait_for_selector(".reveal .widget-image", timeout=60_000)
+        full.wait_for_selector(".reveal .widget-image", state="attached", timeout=60_000)
         full.wait_for_timeout(1_500)
         full.locator(".reveal").click(position={"x": 5, "y": 5})
         yield panel, full
@@ -365,7 +365,7 @@ def slideshow(explorers_page):
 def test_the_explorers_are_widgets_in_the_slideshow_panel(slideshow, explorers_page):
     """Not the static picture of their state: sliders, numbers and the widget's figure."""
     panel, _ = slideshow
-    panel.wait_for_selector(".reveal .widget-image", timeout=60_000)
+    panel.wait_for_selector(".reveal .widget-image", state="attached", timeout=60_000)
     explorers = panel.locator(".jp-OutputArea-output", has=panel.locator(".widget-image"))
     assert explorers.count() == 3
     for index in range(3):
