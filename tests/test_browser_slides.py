@@ -15,7 +15,9 @@ is not loaded there):
 
 * no "Click to add a cell." bar (JupyterLab's notebook footer) on the screen;
 * no line of output text broken between two letters of a word ("cannot se" / "e it");
-* no text and no picture under the navigation arrows in the bottom right corner.
+* no text and no picture under the navigation arrows in the bottom right corner;
+* the labels of every 3D figure are at least as large on the screen as the slide's body
+  text (the label size of ``course.figures.STYLE``, scaled as the picture is).
 
 The explorers of notebook 08, live in the slideshow, are tested in
 ``test_browser_explorers.py`` (they need the notebook's cells run first).
@@ -61,6 +63,23 @@ _MEASURE = """() => {
             fragments, shown};
 }"""
 
+
+# The 3D figures (pictures of course.figures' window size) on the slide on show: how
+# tall their labels are on the screen (the label size scaled as the picture is), against
+# the slide's body text.
+_FIGURE_LABELS = """([width, height, fontSize]) => {
+    const slides = [...document.querySelectorAll('.reveal .slides > section')];
+    let current = slides.find(s => s.classList.contains('present'));
+    const vertical = current ? [...current.querySelectorAll(':scope > section')] : [];
+    if (vertical.length) current = vertical.find(s => s.classList.contains('present'));
+    if (!current) return [];
+    const body = current.querySelector('.jp-RenderedMarkdown p, .jp-RenderedMarkdown li');
+    const bodySize = parseFloat(getComputedStyle(body || document.body).fontSize);
+    return [...current.querySelectorAll('.jp-OutputArea-output img')]
+        .filter(img => img.naturalWidth === width && img.naturalHeight === height)
+        .map(img => ({labels: fontSize * img.getBoundingClientRect().width / width, body: bodySize}))
+        .filter(sizes => sizes.labels > 0 && sizes.labels < sizes.body);
+}"""
 
 # On the slide on show: the notebook footers on the screen, the output lines broken
 # inside a word (a few characters either side of the break, "|"), and the text or
@@ -139,6 +158,8 @@ def _tallest_slides(page, screenshot: Path,
     The screenshot shows the tallest slide with its last fragment. What makes a slide
     hard to read (see ``_READABILITY``) goes into ``unreadable``, by slide.
     """
+    from course.figures import STYLE  # here, not at the top: it loads VTK
+
     seen: dict[tuple[int, int], dict] = {}
     previous = None
     tallest = 0.0
@@ -150,6 +171,10 @@ def _tallest_slides(page, screenshot: Path,
             readability = page.evaluate(_READABILITY)
             found = {name: readability[name] for name in ("footers", "midWord", "under")
                      if readability[name]}
+            small = page.evaluate(_FIGURE_LABELS, [*STYLE.window_size, STYLE.font_size])
+            if small:
+                found["smallLabels"] = [f"{size['labels']:.1f} px labels, {size['body']:.0f} px text"
+                                        for size in small]
             if found:
                 unreadable[(key, state["title"])] = found
         if key not in seen or state["bottom"] > seen[key]["bottom"]:
@@ -195,7 +220,8 @@ def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F
             + "; ".join(f"{key} '{state['title']}' to {state['bottom']:.0f} px"
                         for key, state in sorted(too_tall.items())))
         # footers: JupyterLab's "Click to add a cell." bar; midWord: output lines broken
-        # inside a word; under: text or pictures under the navigation arrows.
+        # inside a word; under: text or pictures under the navigation arrows; smallLabels:
+        # a 3D figure's labels smaller than the body text.
         assert not unreadable, (
             f"{notebook.name}: slides hard to read: "
             + "; ".join(f"{key} '{title}': {found}"

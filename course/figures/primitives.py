@@ -952,7 +952,7 @@ class MovingLabels:
             label_array.InsertNextValue(text)
         self.cloud.GetPointData().AddArray(label_array)
         plotter.add_point_labels(self.cloud, "labels", always_visible=True, show_points=False,
-                                 shape=None, font_size=18, text_color=PALETTE.text, bold=False,
+                                 shape=None, font_size=STYLE.font_size, text_color=PALETTE.text, bold=False,
                                  font_file=LABEL_FONT, justification_vertical=vertical)
 
     def move_to(self, positions: Mapping[str, ArrayLike | None]) -> None:

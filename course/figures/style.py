@@ -85,7 +85,9 @@ class Style:
         Fixed, so that saved images (and the ``<PIL.Image.Image ... size=WxH>`` text a
         notebook stores) do not depend on the machine.
     font_size : int
-        Label size in points.
+        Label size in points. 22: on a slide a figure is shown at about two thirds of its
+        size (half the height of a 1280×720 screen), and its labels must still be as large
+        as the slide's body text (14 px).
     point_radius : float
         Radius of a point's sphere glyph, as a fraction of the scale.
     line_width : float
@@ -103,7 +105,7 @@ class Style:
     """
 
     window_size: tuple[int, int] = (800, 600)
-    font_size: int = 18
+    font_size: int = 22
     point_radius: float = 0.02
     line_width: float = 3.0
     plane_opacity: float = 0.35
