@@ -13,6 +13,7 @@ import runpy
 from pathlib import Path
 
 import nbformat
+import pytest
 from traitlets.config import Config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,3 +71,61 @@ def test_file_browser_gives_the_names_its_width_and_shows_them_whole():
     for rule in ("body .jp-DirListing-itemText", "body .jp-OutputArea-output pre",
                  "word-break: normal", "white-space: normal"):
         assert rule in css
+
+
+def _rise_widgets_extension() -> tuple[dict, Path]:
+    config = _lab_config()
+    (folder,) = config.LabServerApp.extra_labextensions_path
+    extension = Path(folder) / "course-rise-widgets"
+    package = json.loads((extension / "package.json").read_text(encoding="utf-8"))
+    return package, extension / package["jupyterlab"]["_build"]["load"]
+
+
+def test_the_lab_extension_for_widgets_in_the_slideshow_is_served():
+    """JupyterLab and RISE's page both read LabServerApp.extra_labextensions_path."""
+    package, entry = _rise_widgets_extension()
+    assert Path(entry).resolve().is_relative_to((CONFIG_DIR / "labextensions").resolve())
+    assert entry.is_file()
+    assert package["name"] == "course-rise-widgets"
+    # Only a container to initialise: no plugin, no style for JupyterLab to load.
+    assert set(package["jupyterlab"]["_build"]) == {"load"}
+
+
+_RUN_CONTAINER = """
+global.window = {};
+require(process.argv[2]);
+const container = window._JUPYTERLAB[process.argv[3]];
+class Token { constructor(name) { this.name = name; } }
+// A page without @jupyterlab/console (RISE's slideshow) and one with it (JupyterLab).
+const slideshow = {'@lumino/coreutils': {'2.3.0': {get: () => Promise.resolve(() => ({Token}))}}};
+const lab = {'@jupyterlab/console': {'4.6.2': {from: 'lab'}}};
+container.init(slideshow);
+container.init(lab);
+const versions = Object.keys(slideshow['@jupyterlab/console']);
+slideshow['@jupyterlab/console'][versions[0]].get().then(factory => {
+  const exports = factory();
+  console.log(JSON.stringify({versions, isToken: exports.IConsoleTracker instanceof Token,
+                              name: exports.IConsoleTracker.name,
+                              lab: Object.keys(lab['@jupyterlab/console']),
+                              labFrom: lab['@jupyterlab/console']['4.6.2'].from}));
+});
+"""
+
+
+def test_the_extension_adds_the_console_token_only_where_it_is_missing(tmp_path):
+    """Run the container in Node with two shared scopes, as the two pages hand them over."""
+    import shutil
+    import subprocess
+
+    node = shutil.which("node") or shutil.which("nodejs")
+    if node is None:
+        pytest.skip("Node.js is not installed (the browser tests load the extension too)")
+    package, entry = _rise_widgets_extension()
+    script = tmp_path / "run_container.js"
+    script.write_text(_RUN_CONTAINER, encoding="utf-8")
+    result = subprocess.run([node, str(script), str(entry), package["name"]],
+                            capture_output=True, text=True, timeout=60, check=True)
+    found = json.loads(result.stdout)
+    assert len(found["versions"]) == 1
+    assert found["isToken"] and found["name"] == "@jupyterlab/console:IConsoleTracker"
+    assert found["lab"] == ["4.6.2"] and found["labFrom"] == "lab"  # JupyterLab's own, untouched
