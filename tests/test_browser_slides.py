@@ -73,7 +73,9 @@ _FIGURE_LABELS = """([width, height, fontSize]) => {
     const vertical = current ? [...current.querySelectorAll(':scope > section')] : [];
     if (vertical.length) current = vertical.find(s => s.classList.contains('present'));
     if (!current) return [];
-    const body = current.querySelector('.jp-RenderedMarkdown p, .jp-RenderedMarkdown li');
+    // The body text of this slide, or of the slideshow where this slide has none.
+    const body = current.querySelector('.jp-RenderedMarkdown p, .jp-RenderedMarkdown li')
+        || document.querySelector('.reveal .jp-RenderedMarkdown p');
     const bodySize = parseFloat(getComputedStyle(body || document.body).fontSize);
     return [...current.querySelectorAll('.jp-OutputArea-output img')]
         .filter(img => img.naturalWidth === width && img.naturalHeight === height)
