@@ -175,8 +175,8 @@ def _tallest_slides(page, screenshot: Path,
                      if readability[name]}
             small = page.evaluate(_FIGURE_LABELS, [*STYLE.window_size, STYLE.font_size])
             if small:
-                found["smallLabels"] = [f"{size['labels']:.1f} px labels, {size['body']:.0f} px text"
-                                        for size in small]
+                found["smallLabels"] = [
+                    f"{size['labels']:.1f} px labels, {size['body']:.0f} px text" for size in small]
             if found:
                 unreadable[(key, state["title"])] = found
         if key not in seen or state["bottom"] > seen[key]["bottom"]:
