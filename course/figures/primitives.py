@@ -17,6 +17,7 @@ Every input is checked by :mod:`course.validate`; the geometry comes from
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -51,7 +52,13 @@ __all__ = [
     "dash_points",
     "dashed_line",
     "in_plane_axes",
+    "POINT_MARKERS",
+    "describe_items",
+    "plane_equation_text",
 ]
+
+#: The glyphs a point can be drawn with (:func:`add_point`).
+POINT_MARKERS = ("sphere", "cube")
 
 
 # --------------------------------------------------------------------------------------
@@ -78,6 +85,11 @@ class SceneItem:
         (4,), the centre (h, k, l) and r. A curve: its (M, 3) points.
     mesh : pyvista.PolyData
         What was added to the plotter.
+    marker : str
+        The glyph of a point: ``"sphere"`` (P, P₁, …) or ``"cube"`` (Q, Q₁), so that the
+        two ends of a segment and their images differ in shape as well as in colour.
+        ``"line"`` for segments, rays and curves, ``"surface"`` for planes, screens and
+        spheres, ``"arrow"`` for arrows, ``"camera"`` for a camera.
     """
 
     kind: str
@@ -85,6 +97,7 @@ class SceneItem:
     label: str | None
     geometry: NDArray[np.float64]
     mesh: pv.PolyData
+    marker: str = "sphere"
 
 
 class CourseFigure(pv.Plotter):
@@ -145,6 +158,33 @@ class CourseFigure(pv.Plotter):
         """The radius of a point glyph in this figure."""
         return STYLE.point_radius * self.scene_scale
 
+    def describe(self) -> str:
+        """What the figure shows, in words: the alternative text of its picture.
+
+        Made from :attr:`items` (see :func:`describe_items`); a notebook stores it with the
+        picture (``show()``), and the course page gives it to screen readers.
+        """
+        return describe_items(self.items)
+
+    def show(self, *args, **kwargs):  # noqa: D102 - as pyvista.Plotter.show
+        self.frame()
+        if self._shows_static_picture(args, kwargs):
+            # The static backend's picture, displayed here (as PyVista would) but with
+            # the figure's description as the image's alternative text.
+            from IPython.display import display
+
+            picture = super().show(*args, return_viewer=True, **kwargs)
+            display(picture, metadata={"image/png": {"alt": self.describe()}})
+            return None
+        return super().show(*args, **kwargs)
+
+    def _shows_static_picture(self, args, kwargs) -> bool:
+        """True when show() would display the static backend's PNG in a Jupyter kernel."""
+        if args or set(kwargs) - {"jupyter_backend"}:
+            return False
+        backend = kwargs.get("jupyter_backend") or pv.global_theme.jupyter_backend
+        return bool(getattr(self, "notebook", False)) and backend == "static"
+
     def record(self, name: str, item: SceneItem) -> SceneItem:
         """Add ``item`` to :attr:`items`; a name can be used only once per figure."""
         if name in self.items:
@@ -189,10 +229,6 @@ class CourseFigure(pv.Plotter):
         self._draw_labels()
         self._framed_state = state
         return self
-
-    def show(self, *args, **kwargs):  # noqa: D102 - as pyvista.Plotter.show
-        self.frame()
-        return super().show(*args, **kwargs)
 
     def screenshot(self, *args, **kwargs):  # noqa: D102 - as pyvista.Plotter.screenshot
         self.frame()
@@ -356,6 +392,190 @@ class CourseFigure(pv.Plotter):
                 reset_camera=False,
             )
         self.reset_camera_clipping_range()
+
+
+def _number(value: float) -> str:
+    """A coordinate as the lecture writes it: 2, −0.5, 1.33 (at most 3 significant digits)."""
+    text = f"{float(value):.3g}"
+    if text in ("-0", "-0.0"):
+        text = "0"
+    return text.replace("-", "−")
+
+
+def _coordinates(point: NDArray[np.float64]) -> str:
+    return "(" + ", ".join(_number(value) for value in point) + ")"
+
+
+def plane_equation_text(corners: NDArray[np.float64]) -> str:
+    """The equation of the plane through a patch's corners, in the lecture's form.
+
+    The coefficients are scaled so that the smallest non-zero one of A, B, C is 1
+    (x + y + 2z − 2 = 0); a plane perpendicular to an axis is written z = 2.
+
+    Examples
+    --------
+    >>> plane_equation_text(plane_patch((0, 0, 1, -2)).points)
+    'z = 2'
+    >>> plane_equation_text(plane_patch((1, 1, 2, -2)).points)
+    'x + y + 2z − 2 = 0'
+    """
+    normal = np.cross(corners[1] - corners[0], corners[3] - corners[0])
+    normal = normal / np.linalg.norm(normal)
+    normal[np.abs(normal) < 1e-9] = 0.0
+    smallest = np.min(np.abs(normal[normal != 0]))
+    coefficients = normal / smallest
+    if coefficients[np.flatnonzero(coefficients)[0]] < 0:
+        coefficients = -coefficients
+    D = -float(coefficients @ corners[0])
+    axes = [(float(value), name) for value, name in zip(coefficients, "xyz") if value != 0]
+    if len(axes) == 1:
+        value, name = axes[0]
+        return f"{name} = {_number(-D / value)}"
+    terms = []
+    for value, name in axes:
+        magnitude = "" if abs(abs(value) - 1) < 1e-9 else _number(abs(value))
+        sign = "−" if value < 0 else "+"
+        terms.append((sign, f"{magnitude}{name}"))
+    if abs(D) > 1e-9:
+        terms.append(("−" if D < 0 else "+", _number(abs(D))))
+    text = ("−" if terms[0][0] == "−" else "") + terms[0][1]
+    text += "".join(f" {sign} {term}" for sign, term in terms[1:])
+    return text + " = 0"
+
+
+#: Kinds of item named by their labels in a description, and their plurals.
+_PLURALS = {"arrow": "arrows", "segment": "segments", "ray": "rays", "curve": "arcs"}
+
+#: Unlabelled items in a description, by the first word of their name.
+_UNLABELLED_WORDS = {
+    "hidden": "the part of the ray inside the sphere (dashed)",
+    "behind": "the ray's line behind the eye (dashed)",
+    "pixel": "{count} pixel centres on the screen",
+    "hit": "{count} points where a ray hits",
+    "radius": "the radius to the point (dashed)",
+    "drop": "its drop to the equator plane (dashed)",
+    "azimuth": "the line of its azimuth (dashed)",
+    "equator": "the equator",
+}
+
+
+def _line_through(item: SceneItem, named_points: list[tuple[str, NDArray[np.float64]]]) -> str:
+    """An unlabelled line named by the labelled points on it: "the line from E to P1"."""
+    start, end = item.geometry
+    length = float(np.linalg.norm(end - start))
+    if length == 0:
+        return f"a {item.kind}"
+    along = (end - start) / length
+    on_it = []
+    for label, point in named_points:
+        s = float((point - start) @ along)
+        off = float(np.linalg.norm(point - start - s * along))
+        if off <= 1e-6 * length and -1e-6 * length <= s <= length * (1 + 1e-6):
+            on_it.append((s, label))
+    names = [label for _, label in sorted(on_it)]
+    if len(names) >= 2:
+        middle = "".join(f" through {name}" for name in names[1:-1])
+        return f"the line from {names[0]}{middle} to {names[-1]}"
+    if len(names) == 1:
+        return f"a {'ray' if item.kind == 'ray' else 'line'} from {names[0]}"
+    return f"a {item.kind}"
+
+
+def _where_from_plane(point: NDArray[np.float64], corners: NDArray[np.float64]) -> str:
+    """"on the plane", "1 above the plane" (a plane z = c), or "2.86 from the plane"."""
+    normal = np.cross(corners[1] - corners[0], corners[3] - corners[0])
+    normal = normal / np.linalg.norm(normal)
+    signed = float(normal @ (point - corners[0]))
+    if abs(signed) <= 1e-6 * max(extent(corners), 1e-300):
+        return "on the plane"
+    if abs(abs(normal[2]) - 1.0) < 1e-9:
+        height = float(point[2] - corners[0][2])
+        return f"{_number(abs(height))} {'above' if height > 0 else 'below'} the plane"
+    return f"{_number(abs(signed))} from the plane"
+
+
+def describe_items(items: Mapping[str, SceneItem]) -> str:
+    """What a figure shows, in words, from its record of items.
+
+    Planes with their equations, spheres with centre and radius, each labelled point with
+    its coordinates (and whether it lies on the plane, or how far from it), labelled
+    arrows, segments and rays, then a count of the unlabelled ones. This is the
+    description a screen reader reads for the picture.
+
+    Parameters
+    ----------
+    items : dict[str, SceneItem]
+        A :class:`CourseFigure`'s :attr:`~CourseFigure.items`.
+
+    Returns
+    -------
+    str
+        e.g. "3D figure: the plane z = 2; the point P at (1, 2, 3), 1 from the plane;
+        P₁ at (1, 2, 2), on the plane; the arrows v̂ and n̂."
+    """
+    from collections import Counter
+
+    parts: list[str] = []
+    planes = [item for item in items.values() if item.kind == "plane"]
+    for item in planes:
+        what = "the tangent plane" if item.role == "tangent_plane" else "the plane"
+        parts.append(f"{what} {plane_equation_text(item.geometry)}")
+    for item in items.values():
+        if item.kind == "sphere":
+            centre, r = item.geometry[:3], float(item.geometry[3])
+            parts.append(f"a sphere of radius {_number(r)} centred at {_coordinates(centre)}")
+        elif item.kind in ("camera", "screen") and item.label:
+            if item.kind == "camera":
+                parts.append(f"the {item.label} at {_coordinates(item.geometry)}")
+            else:
+                parts.append(f"its {item.label}")
+    points = []
+    for item in items.values():
+        if item.kind != "point" or not item.label:
+            continue
+        text = f"{item.label} at {_coordinates(item.geometry)}"
+        if item.marker == "cube":
+            text += " (a cube)"
+        if len(planes) == 1 and planes[0].role == "plane":
+            text += ", " + _where_from_plane(item.geometry, planes[0].geometry)
+        points.append(text)
+    if points:
+        parts.append(("the point " if len(points) == 1 else "the points ") + "; ".join(points))
+    labelled: dict[str, list[str]] = {}
+    for item in items.values():
+        if item.kind in _PLURALS and item.label:
+            names = labelled.setdefault(item.kind, [])
+            if item.label not in names:
+                names.append(item.label)
+    for kind, labels in labelled.items():
+        if len(labels) == 1:
+            parts.append(f"the {kind} {labels[0]}")
+        else:
+            parts.append(f"the {_PLURALS[kind]} {', '.join(labels[:-1])} and {labels[-1]}")
+    named_points = [(f"the {item.label}" if item.kind == "camera" else item.label, item.geometry)
+                    for item in items.values() if item.kind in ("point", "camera") and item.label]
+    unlabelled: Counter[str] = Counter()
+    for name, item in items.items():
+        if item.label or item.kind in ("plane", "sphere"):
+            continue
+        first_word = name.split(" ")[0]
+        if first_word in _UNLABELLED_WORDS:
+            unlabelled[_UNLABELLED_WORDS[first_word]] += 1
+        elif item.kind in ("segment", "ray"):
+            unlabelled[_line_through(item, named_points)] += 1
+        else:
+            unlabelled[re.sub(r"\s+\d+$", "", name)] += 1
+    for words, count in unlabelled.items():
+        if "{count}" in words:
+            parts.append(words.format(count=count))
+        elif count == 1:
+            parts.append(words)
+        elif words.startswith(("a ray ", "a line ")):
+            kind, _, rest = words[2:].partition(" ")
+            parts.append(f"{count} {kind}s {rest}")
+        else:
+            parts.append(f"{count} × {words}")
+    return "3D figure: " + "; ".join(parts) + "."
 
 
 def new_figure(scale: float, view_direction: ArrayLike | None = None) -> CourseFigure:
@@ -559,7 +779,7 @@ def add_plane(figure: CourseFigure, plane: numeric.PlaneLike, center: ArrayLike 
     figure.add_mesh(patch, color=PALETTE[role],
                     opacity=STYLE.plane_opacity if opacity is None else opacity,
                     show_edges=True, edge_color=PALETTE[role], line_width=1.5, lighting=False)
-    item = figure.record(name, SceneItem("plane", role, label, patch.points.copy(), patch))
+    item = figure.record(name, SceneItem("plane", role, label, patch.points.copy(), patch, "surface"))
     if label:
         figure.add_label(patch.points[2], label, side="upper right")
     return item
@@ -568,8 +788,8 @@ def add_plane(figure: CourseFigure, plane: numeric.PlaneLike, center: ArrayLike 
 def add_point(figure: CourseFigure, X: ArrayLike, label: str | None = None,
               color: str | None = None, *, role: str = "P", name: str | None = None,
               side: str = "upper right", radius: float | None = None,
-              away_from: ArrayLike | None = None) -> SceneItem:
-    """Draw the point X as a sphere glyph with a label.
+              away_from: ArrayLike | None = None, marker: str = "sphere") -> SceneItem:
+    """Draw the point X as a sphere (or cube) glyph with a label.
 
     Parameters
     ----------
@@ -589,20 +809,31 @@ def add_point(figure: CourseFigure, X: ArrayLike, label: str | None = None,
     away_from : (3,) float, optional
         A direction the label keeps clear of, e.g. the ray that leaves X
         (overrides ``side``).
+    marker : str
+        ``"sphere"`` (the default) or ``"cube"``: the other end of a segment (Q, Q₁) is
+        a cube, so that Q₁ and P₁, drawn in one colour, still differ (also in the
+        colour legend of an exported figure).
     """
     position = one_point(X, name or label or "X")
     glyph_radius = figure.point_radius if radius is None else radius
-    glyph = pv.Sphere(radius=glyph_radius, center=position, theta_resolution=24,
-                      phi_resolution=16)
+    if marker not in POINT_MARKERS:
+        raise ValueError(f"marker must be one of {', '.join(POINT_MARKERS)}, not {marker!r}")
+    if marker == "cube":
+        # A cube whose volume is about the sphere's, so that neither looks bigger.
+        edge = 1.6 * glyph_radius
+        glyph = pv.Cube(center=position, x_length=edge, y_length=edge, z_length=edge)
+    else:
+        glyph = pv.Sphere(radius=glyph_radius, center=position, theta_resolution=24,
+                          phi_resolution=16)
     colour = color or PALETTE[role]
     if role == "unseen":
         figure.add_mesh(glyph, color=colour, style="wireframe", line_width=1.0)
     else:
-        figure.add_mesh(glyph, color=colour, smooth_shading=True, specular=0.3)
+        figure.add_mesh(glyph, color=colour, smooth_shading=marker == "sphere", specular=0.3)
     key = name or label
     if key is None:
         raise ValueError("a point needs a label or a name")
-    item = figure.record(key, SceneItem("point", role, label, position, glyph))
+    item = figure.record(key, SceneItem("point", role, label, position, glyph, marker))
     if label:
         figure.add_label(position, label, role=role if role == "unseen" else "text",
                          side=side, gap=glyph_radius, away_from=away_from)
@@ -643,7 +874,7 @@ def add_arrow(figure: CourseFigure, start: ArrayLike, direction: ArrayLike,
     key = name or label
     if key is None:
         raise ValueError("an arrow needs a label or a name")
-    item = figure.record(key, SceneItem("arrow", role, label, np.array([origin, tip]), mesh))
+    item = figure.record(key, SceneItem("arrow", role, label, np.array([origin, tip]), mesh, "arrow"))
     if label:
         if side is None and away_from is None:
             away_from = -unit
@@ -676,7 +907,7 @@ def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | N
     key = name or label
     if key is None:
         raise ValueError("a segment needs a label or a name")
-    item = figure.record(key, SceneItem("segment", role, label, np.array([start, end]), mesh))
+    item = figure.record(key, SceneItem("segment", role, label, np.array([start, end]), mesh, "line"))
     if label:
         figure.add_label(start + float(label_at) * (end - start), label, side=side,
                          gap=float(label_gap), away_from=away_from)
@@ -708,7 +939,7 @@ def add_ray(figure: CourseFigure, origin: ArrayLike, direction: ArrayLike, lengt
     key = name or label
     if key is None:
         raise ValueError("a ray needs a label or a name")
-    item = figure.record(key, SceneItem("ray", role, label, np.array([start, end]), line))
+    item = figure.record(key, SceneItem("ray", role, label, np.array([start, end]), line, "line"))
     if label:
         figure.add_label(end, label, side=side or "upper right", gap=figure.point_radius,
                          away_from=-unit if side is None else None)
@@ -821,9 +1052,9 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
         for index, corner in enumerate(corners):
             figure.add_mesh(pv.Line(position, corner), color=PALETTE.camera, line_width=1.0,
                             opacity=0.5)
-    camera_item = figure.record(name, SceneItem("camera", "camera", label, position, pyramid))
+    camera_item = figure.record(name, SceneItem("camera", "camera", label, position, pyramid, "camera"))
     screen_item = figure.record(f"{name} screen" if name != "camera" else "screen",
-                                SceneItem("screen", "screen", screen_label, corners, rectangle))
+                                SceneItem("screen", "screen", screen_label, corners, rectangle, "surface"))
     if label:
         figure.add_label(position, label, side="upper left", gap=0.6 * size, away_from=looking)
     if screen_label:

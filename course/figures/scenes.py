@@ -174,11 +174,11 @@ def segment_onto_plane(P: ArrayLike, u: ArrayLike, l: float,
                 away_from=middle - 0.5 * (P1 + Q1))
     image_glyph = glyph if float(t) == 0 else min(glyph, 0.12 * float(t))
     add_point(figure, start, "P", role="P", away_from=middle - start, radius=glyph)
-    add_point(figure, Q, "Q", role="Q", away_from=middle - Q, radius=glyph)
+    add_point(figure, Q, "Q", role="Q", away_from=middle - Q, radius=glyph, marker="cube")
     add_point(figure, P1, "P₁", role="projected", name="P1", away_from=middle - P1,
               radius=image_glyph)
     add_point(figure, Q1, "Q₁", role="projected", name="Q1", away_from=middle - Q1,
-              radius=image_glyph)
+              radius=image_glyph, marker="cube")
     return figure.frame()
 
 
@@ -266,9 +266,9 @@ def perspective(P: ArrayLike, u: ArrayLike | None, l: float | None, camera: Arra
                     away_from=eye - 0.5 * (start + Q))
         add_segment(figure, P1, Q1, "t", role="projected", name="P1Q1",
                     away_from=eye - 0.5 * (P1 + Q1))
-        add_point(figure, Q, "Q", role="Q", away_from=eye - Q)
+        add_point(figure, Q, "Q", role="Q", away_from=eye - Q, marker="cube")
         add_point(figure, Q1, "Q₁", role="projected", name="Q1", away_from=P1 - Q1,
-                  radius=image_radius)
+                  radius=image_radius, marker="cube")
     add_point(figure, start, "P", role="P", away_from=eye - start)
     add_point(figure, P1, "P₁", role="projected", name="P1",
               away_from=(Q1 - P1) if with_segment else None, side="lower right",
@@ -365,7 +365,7 @@ def camera_screen_rays(camera: ArrayLike, plane: numeric.PlaneLike, targets: Arr
         mesh = pv.Sphere(radius=r, center=centre, theta_resolution=48, phi_resolution=32)
         figure.add_mesh(mesh, color=PALETTE.sphere, opacity=0.6, smooth_shading=True)
         figure.record(f"sphere {index}", SceneItem("sphere", "sphere", None,
-                                                   np.append(centre, r), mesh))
+                                                   np.append(centre, r), mesh, "surface"))
     scene_middle = np.concatenate(reach_points).mean(axis=0)
     for index, extra in enumerate(extra_planes):
         add_plane(figure, extra, scene_middle, scale, name=f"plane {index}", opacity=0.25)
@@ -411,7 +411,7 @@ def _add_sphere(figure: CourseFigure, centre: NDArray[np.float64], r: float,
     figure.add_mesh(mesh, color=PALETTE.sphere,
                     opacity=STYLE.sphere_opacity if opacity is None else opacity,
                     smooth_shading=True, specular=0.2)
-    return figure.record(name, SceneItem("sphere", "sphere", None, np.append(centre, r), mesh))
+    return figure.record(name, SceneItem("sphere", "sphere", None, np.append(centre, r), mesh, "surface"))
 
 
 def sphere(centre: ArrayLike, r: float) -> CourseFigure:
@@ -437,7 +437,7 @@ def sphere(centre: ArrayLike, r: float) -> CourseFigure:
     equator = numeric.spherical_point(centre_point, radius, np.full_like(phis, np.pi / 2), phis)
     mesh = polyline(equator)
     figure.add_mesh(mesh, color=PALETTE.angle, line_width=1.5)
-    figure.record("equator", SceneItem("curve", "angle", None, equator, mesh))
+    figure.record("equator", SceneItem("curve", "angle", None, equator, mesh, "line"))
     to_the_right = np.cross([0.0, 0.0, 1.0], unit_vector(STYLE.view_direction))
     phi_right = float(np.arctan2(to_the_right[1], to_the_right[0]))
     surface_point = numeric.spherical_point(centre_point, radius, np.pi / 2, phi_right)
@@ -540,7 +540,7 @@ def _add_angles(figure: CourseFigure, centre: NDArray[np.float64], radius: float
             continue  # an angle of 0 has no arc to draw
         mesh = polyline(arc)
         figure.add_mesh(mesh, color=PALETTE.angle, line_width=2.5)
-        figure.record(name, SceneItem("curve", "angle", text, arc, mesh))
+        figure.record(name, SceneItem("curve", "angle", text, arc, mesh, "line"))
         figure.add_label(arc[len(arc) // 2], text, side=side)
 
 
