@@ -201,7 +201,8 @@ class LegendEntry:
         What it is: the labels (P₁, t) or, for unlabelled things, their names (sphere).
     marker : str
         The swatch's shape: ``"sphere"`` (a disc), ``"cube"`` (a square), ``"line"``,
-        ``"surface"`` (a square patch), ``"arrow"``, ``"camera"``.
+        ``"surface"`` (a square patch), ``"arrow"``, ``"camera"``, ``"ring"`` (a point
+        drawn hollow: one the eye does not see).
     """
 
     colour: str
@@ -210,20 +211,42 @@ class LegendEntry:
 
 
 def _opacity_of(plotter, mesh) -> float:
-    """The opacity the plotter draws ``mesh`` with (1 when it is not found)."""
+    """The opacity the plotter draws ``mesh`` with (1 when it is not found).
+
+    PyVista draws a copy of a mesh (with normals for smooth shading), so the actor is
+    found by the copy's bounds and size.
+    """
+    import numpy as np
+
     for actor in getattr(plotter, "actors", {}).values():
-        mapper = getattr(actor, "mapper", None)
-        if mapper is not None and getattr(mapper, "dataset", None) is mesh:
+        dataset = getattr(getattr(actor, "mapper", None), "dataset", None)
+        if (dataset is not None and dataset.n_cells == mesh.n_cells
+                and np.allclose(dataset.bounds, mesh.bounds)):
             return float(actor.prop.opacity)
     return 1.0
 
 
-def _on_white(colour: str, opacity: float) -> str:
-    """``colour`` drawn with ``opacity`` over the white background, as #RRGGBB."""
+def _as_rendered(colour: str, opacity: float, closed: bool) -> str:
+    """How a see-through surface of ``colour`` looks over the white background, #RRGGBB.
+
+    A closed surface (a sphere) is seen through twice, front and back, and shaded
+    (about 0.85 of its colour where the light falls obliquely); a flat patch is unlit and
+    seen once. Measured on the exported 05 figure: the sphere renders about #A9C4D2, this
+    gives #AFD2E6 for it, where its palette colour #56B4E9 would be far more saturated.
+    """
     from matplotlib.colors import to_rgb
 
-    mixed = [opacity * channel + (1.0 - opacity) for channel in to_rgb(colour)]
-    return "#" + "".join(f"{round(255 * channel):02X}" for channel in mixed)
+    layers = 2 if closed else 1
+    shade = 0.85 if closed else 1.0
+    seen = 1.0 - (1.0 - opacity) ** layers
+    mixed = [seen * shade * channel + (1.0 - seen) for channel in to_rgb(colour)]
+    return "#" + "".join(f"{round(255 * min(max(channel, 0.0), 1.0)):02X}" for channel in mixed)
+
+
+#: Legend texts for unlabelled items, by name (without a running number).
+_LEGEND_NAMES = {"hidden": "the ray inside the sphere (hidden)",
+                 "behind": "the ray's line behind the eye",
+                 "pixel": "pixel centres", "hit": "hits"}
 
 
 def legend_entries(plotter) -> list[LegendEntry]:
@@ -241,11 +264,16 @@ def legend_entries(plotter) -> list[LegendEntry]:
         return [LegendEntry(*entry) for entry in plotter._course_legend]
     texts: dict[tuple[str, str], list[str]] = {}
     for name, item in getattr(plotter, "items", {}).items():
-        text = item.label or re.sub(r"\s+\d+$", "", name)
+        unnumbered = re.sub(r"\s+\d+$", "", name)
+        text = item.label or _LEGEND_NAMES.get(unnumbered, unnumbered)
         colour = PALETTE[item.role]
+        marker = item.marker
+        if item.kind == "point" and item.role == "unseen":
+            marker = "ring"  # drawn hollow
         if item.kind in ("sphere", "plane", "screen"):
-            colour = _on_white(colour, _opacity_of(plotter, item.mesh))
-        names = texts.setdefault((colour, item.marker), [])
+            colour = _as_rendered(colour, _opacity_of(plotter, item.mesh),
+                                  closed=item.kind == "sphere")
+        names = texts.setdefault((colour, marker), [])
         if text not in names:
             names.append(text)
     return [LegendEntry(colour, ", ".join(names), marker)
@@ -290,6 +318,7 @@ _SWATCH_SHAPES = {
     "arrow": "height:0.25em;vertical-align:0.2em;clip-path:polygon(0 0,75% 0,100% 50%,75% 100%,0 100%)",
     "camera": "clip-path:polygon(0 50%,100% 0,100% 100%)",
     "surface": "",
+    "ring": "border-radius:50%;background:#FFFFFF !important;border:2px solid {colour}",
 }
 
 
@@ -302,7 +331,8 @@ def _legend_script(entries: list[LegendEntry], description: str) -> str:
     rows = "".join(
         f"<div><span aria-hidden='true' style='display:inline-block;width:0.9em;height:0.9em;"
         f"margin-right:0.4em;vertical-align:-0.1em;border:1px solid #555;"
-        f"background:{html.escape(entry.colour)};{_SWATCH_SHAPES.get(entry.marker, '')}'>"
+        f"background:{html.escape(entry.colour)};"
+        f"{_SWATCH_SHAPES.get(entry.marker, '').format(colour=html.escape(entry.colour))}'>"
         f"</span>{html.escape(entry.text)}</div>"
         for entry in entries)
     hidden = ("position:absolute;width:1px;height:1px;overflow:hidden;clip:rect(0 0 0 0);"

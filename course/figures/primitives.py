@@ -827,7 +827,12 @@ def add_point(figure: CourseFigure, X: ArrayLike, label: str | None = None,
                           phi_resolution=16)
     colour = color or PALETTE[role]
     if role == "unseen":
-        figure.add_mesh(glyph, color=colour, style="wireframe", line_width=1.0)
+        # A coarse cage: a wire frame as fine as the solid glyph's mesh packs its front
+        # and back lines closer than a pixel, and a browser's vtk.js (no multisampling)
+        # draws that as grey speckles instead of a hollow ball.
+        cage = (pv.Sphere(radius=glyph_radius, center=position, theta_resolution=8,
+                          phi_resolution=6) if marker == "sphere" else glyph)
+        figure.add_mesh(cage, color=colour, style="wireframe", line_width=1.5)
     else:
         figure.add_mesh(glyph, color=colour, smooth_shading=marker == "sphere", specular=0.3)
     key = name or label
