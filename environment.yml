@@ -33,5 +33,6 @@ dependencies:
       - trame-pyvista[jupyter]>=0.3.6,<0.4
       - jupyterlab-rise>=0.43,<0.44
       - playwright>=1.66,<2
+      - axe-playwright-python>=0.1.8,<0.2
       # grading extra (lecturers)
       - otter-grader>=7.0,<7.1

@@ -422,7 +422,8 @@ def format_table(results: Iterable[Measurement]) -> str:
 def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (11.0, 3.6), dpi: int = 100):
     """Three panels against distance/radius: worst ulp, radii off the surface, false misses.
 
-    One colour per method; solid lines float64, dashed float32. The slide formula is drawn
+    One colour and marker per method (:func:`course.plot_style.line_look`); solid lines
+    float64, dashed float32. The slide formula is drawn
     wide and pale under the stable quadratic, so that both show where they coincide. The
     legend runs under the three panels. Returns the matplotlib figure.
     """
@@ -433,9 +434,15 @@ def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (1
     panels = [("worst error of t (ulp)", lambda m: m.worst_ulp, "log"),
               ("hit point off the surface (radii)", lambda m: m.worst_radii_off, "log"),
               ("true hits reported as misses", lambda m: m.false_misses / max(m.hits, 1), "linear")]
-    looks = {"slide formula": dict(color="tab:red", linewidth=5, alpha=0.35),
-             "stable quadratic": dict(color="tab:orange", linewidth=1.5),
-             "Ray Tracing Gems": dict(color="tab:blue", linewidth=1.5)}
+    from course.plot_style import line_look
+
+    # The workbook's colour-blind-safe colours, and a marker of its own per method, so
+    # that the methods differ under protanopia and in grey as well.
+    slide, stable, gems = line_look(1), line_look(2), line_look(0)
+    looks = {"slide formula": dict(color=slide.color, marker=slide.marker, linewidth=5,
+                                   alpha=0.35),
+             "stable quadratic": dict(color=stable.color, marker=stable.marker, linewidth=1.5),
+             "Ray Tracing Gems": dict(color=gems.color, marker=gems.marker, linewidth=1.5)}
     styles = {"float64": "-", "float32": "--"}
     for axis, (title, value, scale) in zip(axes, panels):
         for method in METHODS:
@@ -443,7 +450,7 @@ def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (1
                 rows = [m for m in results if m.method == method and m.dtype == dtype]
                 if rows:
                     axis.plot([m.distance_over_radius for m in rows], [value(m) for m in rows],
-                              style, marker="o", markersize=3, **looks[method])
+                              style, markersize=3, **looks[method])
         axis.set_xscale("log")
         axis.set_yscale(scale)
         axis.set_xlabel("distance / radius")

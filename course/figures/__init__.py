@@ -43,8 +43,14 @@ The package has four rooms, each using only those before it:
 * :mod:`course.figures.scenes`: one function per figure of the lecture.
 
 Importing it selects the off-screen window where there is no display (see
-:mod:`course._display`) and sets PyVista's Jupyter backend (:func:`use_backend`); it
-has no other side effects.
+:mod:`course._display`), sets PyVista's Jupyter backend (:func:`use_backend`) and makes
+the workbook's line looks and plot descriptions matplotlib's default
+(:func:`use_plot_style`, from :mod:`course.plot_style`); it has no other side effects.
+
+Every figure describes what it shows (:meth:`CourseFigure.describe`, e.g. "3D figure:
+the plane z = 2; the points P at (1, 2, 3), 1 above the plane; P₁ at (1, 2, 2), on the
+plane; …"): ``show()`` stores the description with the picture, and the course page
+(:mod:`course.export`) gives it to screen readers as the image's alternative text.
 """
 
 from __future__ import annotations
@@ -56,8 +62,9 @@ from course.figures.primitives import (CourseFigure, SceneItem, add_arrow, add_c
 from course.figures.scenes import (camera_screen_rays, dot_product_shadow, perspective,
                                    point_onto_plane, ray_sphere, ray_sphere_distance,
                                    segment_onto_plane, sphere, sphere_basis)
-from course.figures.style import (BACKEND_VARIABLE, PALETTE, STYLE, Palette, Style,
-                                  skip_vtk_wasm, use_backend)
+from course.figures.style import (BACKEND_VARIABLE, LINE_LOOKS, PALETTE, STYLE, Palette,
+                                  Style, describe_plot, line_look, skip_vtk_wasm, use_backend,
+                                  use_plot_style)
 
 __all__ = [
     "Palette",
@@ -84,9 +91,16 @@ __all__ = [
     "ray_sphere",
     "ray_sphere_distance",
     "dot_product_shadow",
+    "LINE_LOOKS",
+    "line_look",
+    "describe_plot",
+    "use_plot_style",
 ]
 
 # Every figure.show() uses the backend of COURSE_FIGURES_BACKEND (default "static")
 # unless use_backend() chooses another: set explicitly, so that PyVista prints no
 # warning with a process id into stored notebook outputs.
 use_backend()
+# Flat plots too: the colour-blind-safe line looks for lines without a style of their own,
+# and each plot's description stored with its picture (course.plot_style).
+use_plot_style()

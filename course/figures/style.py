@@ -1,6 +1,7 @@
 """The look shared by every figure, and where figures are shown.
 
-:data:`PALETTE` (the Okabe–Ito colours, one per role the lecture draws), :data:`STYLE`
+:data:`PALETTE` (the Okabe–Ito colours, one per role the lecture draws), the flat plots'
+line looks (:data:`LINE_LOOKS`, :func:`line_look`, from :mod:`course.plot_style`), :data:`STYLE`
 (window size, glyph sizes, fonts, the default view), the label font, and the Jupyter
 backend (:func:`use_backend`, chosen by the environment variable
 ``COURSE_FIGURES_BACKEND`` whose one home is :data:`course._display.BACKEND_VARIABLE`).
@@ -24,8 +25,13 @@ from pathlib import Path  # noqa: E402
 
 import pyvista as pv  # noqa: E402
 
+# The flat plots' look lives below the figures (course.precision uses it without PyVista).
+from course.plot_style import (LINE_LOOKS, OKABE_ITO, LineLook, describe_plot,  # noqa: E402
+                               line_look, use_plot_style)
+
 __all__ = ["Palette", "PALETTE", "Style", "STYLE", "LABEL_FONT", "BACKEND_VARIABLE",
-           "use_backend", "skip_vtk_wasm", "find_label_font"]
+           "use_backend", "skip_vtk_wasm", "find_label_font", "OKABE_ITO", "LineLook",
+           "LINE_LOOKS", "line_look", "describe_plot", "use_plot_style"]
 
 
 # --------------------------------------------------------------------------------------
