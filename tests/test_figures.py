@@ -687,3 +687,175 @@ def test_dot_product_shadow_is_a_flat_matplotlib_figure():
     assert axes.get_title() == "û·v = 1.500"  # û = x̂: the shadow is v's x
     with pytest.raises(ValueError, match="plane z = 0"):
         figures.dot_product_shadow([1.0, 0.0, 0.0], [1.0, 2.0, 3.0])
+
+
+# --------------------------------------------------------------------------------------
+# Which point is which: shapes, descriptions, and the flat plots' looks
+# --------------------------------------------------------------------------------------
+
+
+def test_the_ends_q_and_q1_are_cubes_and_p_p1_balls():
+    figure = figures.segment_onto_plane([1.0, 0.5, 2.0], [1.0, 1.0, 1.0], 2.0, (0.0, 0.0, 1.0, 0.0))
+    try:
+        markers = {name: figure.items[name].marker for name in ("P", "Q", "P1", "Q1")}
+        cube = figure.items["Q1"].mesh
+    finally:
+        figure.close()
+    assert markers == {"P": "sphere", "P1": "sphere", "Q": "cube", "Q1": "cube"}
+    # A cube: 6 faces, centred on Q₁.
+    assert cube.n_cells == 6
+    assert np.allclose(cube.center, figure.items["Q1"].geometry)
+
+
+def test_an_unknown_marker_is_refused():
+    figure = figures.new_figure(1.0)
+    try:
+        with pytest.raises(ValueError, match="marker must be one of sphere, cube"):
+            figures.add_point(figure, [0, 0, 0], "P", marker="star")
+    finally:
+        figure.close()
+
+
+@pytest.mark.parametrize("plane, expected", [
+    ((0.0, 0.0, 1.0, -2.0), "z = 2"),
+    ((0.0, 0.0, -3.0, 6.0), "z = 2"),
+    ((2.0, 1.0, 2.0, -6.0), "2x + y + 2z − 6 = 0"),
+    ((1.0, -1.0, 0.0, 0.0), "x − y = 0"),
+])
+def test_plane_equation_in_words(plane, expected):
+    corners = figures.plane_patch(plane, size=3.0).points
+    assert figures.primitives.plane_equation_text(corners) == expected
+
+
+def test_a_figure_describes_its_points_and_where_they_lie():
+    # P = (1, 2, 3) above z = 2: 1 above it, with its foot P₁ = (1, 2, 2) (by hand).
+    figure = figures.point_onto_plane([1.0, 2.0, 3.0], (0.0, 0.0, 1.0, -2.0))
+    try:
+        text = figure.describe()
+    finally:
+        figure.close()
+    assert text.startswith("3D figure: the plane z = 2;")
+    assert "P at (1, 2, 3), 1 above the plane" in text
+    assert "P₁ at (1, 2, 2), on the plane" in text
+    assert "n̂" in text and "v̂" in text
+    assert "the line from P to P₁" in text
+
+
+def test_a_ray_sphere_figure_says_which_hit_is_hidden():
+    # E = (0, −5, 0), v̂ = +y, unit sphere at 0: P1 = (0, −1, 0) seen, P2 = (0, 1, 0) not.
+    figure = figures.ray_sphere([0.0, -5.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], 1.0)
+    try:
+        text = figure.describe()
+    finally:
+        figure.close()
+    assert "a sphere of radius 1 centred at (0, 0, 0)" in text
+    assert "P1 at (0, −1, 0)" in text
+    assert "P2 (not visible) at (0, 1, 0)" in text
+    assert "the line from E to P1" in text
+
+
+def test_show_stores_the_description_as_the_pictures_alt_text(monkeypatch):
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display",
+                        lambda picture, metadata=None: shown.append((picture, metadata)))
+    figure = figures.point_onto_plane([1.0, 2.0, 3.0], (0.0, 0.0, 1.0, -2.0))
+    figure.notebook = True  # as in a Jupyter kernel
+    try:
+        description = figure.describe()
+        assert figure.show(jupyter_backend="static") is None
+    finally:
+        figure.close()
+    (picture, metadata), = shown
+    assert picture.size == figures.STYLE.window_size
+    assert metadata == {"image/png": {"alt": description}}
+
+
+def test_line_looks_differ_in_colour_dash_and_marker():
+    from course.plot_style import LINE_LOOKS, OKABE_ITO
+
+    for field in ("color", "linestyle", "marker"):
+        values = [repr(getattr(look, field)) for look in LINE_LOOKS]
+        assert len(set(values)) == len(values), field
+    assert all(look.color in OKABE_ITO.values() for look in LINE_LOOKS)
+    assert figures.line_look(len(LINE_LOOKS)) == figures.line_look(0)
+    with pytest.raises(ValueError, match="index must be 0 or more"):
+        figures.line_look(-1)
+    with pytest.raises(TypeError, match="whole number"):
+        figures.line_look(1.5)
+
+
+def _protanope(colour: str) -> np.ndarray:
+    """How a protanope sees #RRGGBB (Machado, Oliveira & Fernandes 2009, severity 1), 0..1."""
+    rgb = np.array([int(colour[index:index + 2], 16) / 255 for index in (1, 3, 5)])
+    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    matrix = np.array([[0.152286, 1.052583, -0.204868], [0.114503, 0.786281, 0.099216],
+                       [-0.003882, -0.048116, 1.051998]])
+    return np.clip(matrix @ linear, 0, 1)
+
+
+def _lab(linear: np.ndarray) -> np.ndarray:
+    """CIE L*a*b* (D65) of linear sRGB, to measure how far apart two colours look (ΔE)."""
+    to_xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722],
+                       [0.0193, 0.1192, 0.9505]])
+    xyz = to_xyz @ linear / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > 0.008856, np.cbrt(xyz), 7.787 * xyz + 16 / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def _protanope_difference(first: str, second: str) -> float:
+    return float(np.linalg.norm(_lab(_protanope(first)) - _lab(_protanope(second))))
+
+
+def test_the_first_four_line_colours_stay_apart_under_protanopia():
+    """nb02's α = 0°, 30°, 60°, 90°: with matplotlib's default colours two of them merged."""
+    colours = [look.color for look in figures.LINE_LOOKS[:4]]
+    for first in range(4):
+        for second in range(first + 1, 4):
+            # ΔE ≥ 20: clearly different colours (ΔE ≈ 2 is just noticeable).
+            assert _protanope_difference(colours[first], colours[second]) >= 20, (
+                colours[first], colours[second])
+    # The default cycle's orange (C1) and green (C2) look alike to a protanope.
+    assert _protanope_difference("#FF7F0E", "#2CA02C") < 10
+
+
+def test_describe_plot_names_titles_axes_and_each_line():
+    import matplotlib.pyplot as plt
+
+    figures.use_plot_style()
+    figure, (left, right) = plt.subplots(1, 2)
+    try:
+        for index, alpha in enumerate((60, 90)):
+            left.plot([0, 1], [0, np.cos(np.radians(alpha))], **figures.line_look(index).kwargs(),
+                      label=f"α = {alpha}°")
+        left.set(title="t(l)", xlabel="l", ylabel="t")
+        right.plot([0, 1], [1, 0], label="cos α")  # the default cycle: the workbook's looks
+        text = figures.describe_plot(figure)
+        line = right.get_lines()[0]
+    finally:
+        plt.close(figure)
+    assert text == ("2 plots side by side. Left: “t(l)”: t against l; lines: α = 60° (blue, "
+                    "solid, circles); α = 90° (vermillion, dashed, squares). Right: lines: cos α "
+                    "(blue, solid).")
+    assert line.get_color().upper() == figures.LINE_LOOKS[0].color
+
+
+def test_every_plot_shown_in_a_kernel_stores_its_description():
+    import matplotlib.pyplot as plt
+    from IPython.core.interactiveshell import InteractiveShell
+
+    from IPython.core.pylabtools import select_figure_formats
+
+    shell = InteractiveShell.instance()
+    select_figure_formats(shell, {"png"})  # as the inline backend of a kernel does
+    figures.use_plot_style()
+    figure, axes = plt.subplots()
+    try:
+        axes.plot([0, 1], [0, 1], label="t")
+        axes.set(title="t(l)")
+        data, metadata = shell.display_formatter.format(figure)
+    finally:
+        plt.close(figure)
+    assert "image/png" in data
+    assert metadata["image/png"]["alt"] == "A plot: “t(l)”: lines: t (blue, solid)."
