@@ -49,7 +49,7 @@ select_offscreen_window()
 __all__ = ["KeyScene", "SCENES", "SITE_MARKER", "key_scene_for", "figure_legend",
            "LegendEntry", "legend_entries", "figure_description", "notebook_title",
            "image_descriptions", "dead_links", "export_scene", "export_handout",
-           "build_site", "main"]
+           "build_site", "main", "HANDOUT_STYLE"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -125,11 +125,23 @@ def _explorer_scene():
     from course import interactive
     from course.figures import PALETTE
 
-    plotter = interactive.explore_ray_sphere(backend="static").plotter
-    # An explorer's moving parts record no roles: its legend is written out here.
-    plotter._course_legend = [(PALETTE.sphere, "sphere"), (PALETTE.camera, "eye E"),
-                             (PALETTE.ray, "ray v̂"), (PALETTE.P, "P1, the hit the eye sees"),
-                             (PALETTE.unseen, "P2, the exit (not visible)")]
+    explorer = interactive.explore_ray_sphere(backend="static")
+    plotter = explorer.plotter
+    # An explorer's moving parts record no roles: its legend and description are
+    # written out here. The sphere's swatch is as see-through as the sphere is drawn.
+    opacities = [float(actor.prop.opacity) for actor in plotter.actors.values()
+                 if hasattr(actor, "prop") and hasattr(actor.prop, "color")
+                 and actor.prop.color.hex_rgb.upper() == PALETTE.sphere.upper()]
+    sphere_swatch = _as_rendered(PALETTE.sphere, min(opacities, default=1.0), closed=True)
+    plotter._course_legend = [(sphere_swatch, "sphere", "surface"),
+                              (PALETTE.camera, "eye E", "sphere"),
+                              (PALETTE.ray, "ray v̂", "line"),
+                              (PALETTE.P, "P1, the hit the eye sees", "sphere"),
+                              (PALETTE.unseen, "P2, the exit (not visible)", "ring")]
+    plotter._course_description = (
+        "3D figure: a ray from the eye E aimed at a sphere, as the lecture-hall explorer "
+        "starts; the ray meets the sphere at P1, the hit the eye sees, and leaves it at P2, "
+        "which the eye does not see.")
     return plotter
 
 
@@ -150,7 +162,7 @@ SCENES: dict[str, KeyScene] = {
 }
 
 
-def key_scene_for(notebook_path: Path, metadata: dict | None = None) -> str | None:
+def key_scene_for(notebook_path: Path | str, metadata: dict | None = None) -> str | None:
     """The name in :data:`SCENES` of a notebook's key scene, or None.
 
     Examples
@@ -164,6 +176,11 @@ def key_scene_for(notebook_path: Path, metadata: dict | None = None) -> str | No
     >>> key_scene_for(Path("00_welcome.ipynb"), {"course": {"key_scene": "sphere_basis"}})
     'sphere_basis'
     """
+    if isinstance(notebook_path, str):
+        notebook_path = Path(notebook_path)
+    if not isinstance(notebook_path, Path):
+        raise TypeError(f"notebook_path must be a path to a notebook (.ipynb), not "
+                        f"{type(notebook_path).__name__}")
     named = ((metadata or {}).get("course") or {}).get("key_scene")
     if named is not None:
         if named not in SCENES:
@@ -422,7 +439,7 @@ window.MathJax = {
 #: prompts are #b0b0b0 (2.2:1), and its Pygments colours for numbers (#008800), comments
 #: (#408080) and word operators (#aa22ff) are below 4.5:1 on the code cells' #f5f5f5.
 #: Links are underlined, so that they differ from the text by more than colour.
-_HANDOUT_STYLE = """<style>
+HANDOUT_STYLE = """<style>
 .jp-InputPrompt, .jp-OutputPrompt { color: #5c5c5c !important; opacity: 1 !important; }
 .highlight .m, .highlight .mb, .highlight .mf, .highlight .mh, .highlight .mi,
 .highlight .mo, .highlight .il { color: #006600 !important; }
@@ -496,7 +513,8 @@ def image_descriptions(notebook) -> dict[str, str]:
                     text = stored.strip()
                 else:
                     where = f" in the section “{section}”" if section else ""
-                    text = f"Figure{where}, made by the cell “{first_line[:80]}”"
+                    code = first_line if len(first_line) <= 80 else first_line[:79] + "…"
+                    text = f"Figure{where}, made by the cell “{code}”"
                 descriptions["".join(data.split())] = text
     return descriptions
 
@@ -557,7 +575,7 @@ def _handout_html(notebook, title: str, link_for: LinkMap | None = None, log=Non
     # under MathJax 3; the configuration that MathJax 3 reads goes before the script.
     body = body.replace(f'<script src="{mathjax_url}">',
                         _MATHJAX_CONFIG + f'<script src="{mathjax_url}">', 1)
-    body = body.replace("</head>", _HANDOUT_STYLE + "</head>", 1)
+    body = body.replace("</head>", HANDOUT_STYLE + "</head>", 1)
     soup = BeautifulSoup(body, features="html.parser")
     _apply_descriptions(soup, image_descriptions(notebook))
     _rewrite_links(soup, link_for, log, page)
@@ -863,7 +881,9 @@ def build_site(out_dir: Path, notebooks_dir: Path | None = None, *,
         raise ValueError(f"the notebooks folder {notebooks_dir} does not exist"
                          if not notebooks_dir.exists() else
                          f"{notebooks_dir} is a file, not a folder of notebooks")
-    notebook_paths = sorted(notebooks_dir.glob("*.ipynb"))
+    # The start page (index.ipynb) first on the course page's index, then in name order.
+    notebook_paths = sorted(notebooks_dir.glob("*.ipynb"),
+                            key=lambda path: (path.stem != "index", path.name))
     if not notebook_paths:
         raise ValueError(f"no notebooks (*.ipynb) in {notebooks_dir}: run this in the workbook's "
                          "folder, or name the folder of the notebooks with --notebooks")

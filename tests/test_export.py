@@ -353,12 +353,12 @@ def test_pictures_have_their_description_never_the_placeholder(tmp_path):
 
 def test_handout_styles_meet_wcag_aa_contrast():
     """The colours the handouts' style sets: 4.5:1 against white and the code cells' grey."""
-    colours = re.findall(r"color: (#[0-9a-fA-F]{6})", export._HANDOUT_STYLE)
+    colours = re.findall(r"color: (#[0-9a-fA-F]{6})", export.HANDOUT_STYLE)
     assert len(colours) >= 4
     for colour in colours:
         assert _contrast(colour, "#ffffff") >= 4.5, colour
         assert _contrast(colour, "#f5f5f5") >= 4.5, colour
-    assert "text-decoration: underline" in export._HANDOUT_STYLE
+    assert "text-decoration: underline" in export.HANDOUT_STYLE
     assert _contrast("#b0b0b0", "#ffffff") < 4.5  # nbconvert's prompt colour, replaced
 
 
@@ -473,16 +473,18 @@ def test_an_export_that_fails_half_way_leaves_the_old_site(earlier_site, monkeyp
     (out / "index.html").write_text("my edited index", encoding="utf-8")
     before = _snapshot(out)
     _write_notebook(notebooks / "00_welcome.ipynb", "Welcome, changed")
-    real = export._handout_html
+    from nbconvert import HTMLExporter
+
+    real = HTMLExporter.from_notebook_node
     calls = []
 
-    def fails_on_the_second(*args, **kwargs):
+    def fails_on_the_second(self, *args, **kwargs):
         calls.append(1)
         if len(calls) == 2:
             raise RuntimeError("nbconvert broke")
-        return real(*args, **kwargs)
+        return real(self, *args, **kwargs)
 
-    monkeypatch.setattr(export, "_handout_html", fails_on_the_second)
+    monkeypatch.setattr(HTMLExporter, "from_notebook_node", fails_on_the_second)
     with pytest.raises(RuntimeError, match="nbconvert broke"):
         export.build_site(out, notebooks, figures=False, log=lambda line: None)
     assert _snapshot(out) == before
