@@ -630,3 +630,21 @@ def test_an_unwritable_target_is_one_line(tmp_path, capsys, monkeypatch, where):
                                         "--no-figures"])
     assert str(target.name) in message or "blocker" in message
     assert blocker.read_text() == "a file"
+
+
+def test_ctrl_c_says_so_in_one_line_and_keeps_the_old_site(earlier_site, monkeypatch, capsys):
+    from nbconvert import HTMLExporter
+
+    notebooks, out = earlier_site
+    before = _snapshot(out)
+
+    def interrupted(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(HTMLExporter, "from_notebook_node", interrupted)
+    assert export.main([str(out), "--notebooks", str(notebooks), "--no-figures"]) == 130
+    message = capsys.readouterr().err
+    assert message.count("\n") == 1 and message.startswith("interrupted"), message
+    assert "unchanged" in message
+    assert _snapshot(out) == before
+    assert sorted(path.name for path in out.parent.iterdir()) == ["notebooks", "site"]
