@@ -354,7 +354,7 @@ def _legend_script(entries: list[LegendEntry], description: str) -> str:
         for entry in entries)
     hidden = ("position:absolute;width:1px;height:1px;overflow:hidden;clip:rect(0 0 0 0);"
               "white-space:nowrap")
-    markup = json.dumps(f"<b>Colours</b>{rows}<p class='course-description' style='{hidden}'>"
+    markup = json.dumps(f"<b>Legend</b>{rows}<p class='course-description' style='{hidden}'>"
                         f"{html.escape(description)}</p>", ensure_ascii=False)
     label = json.dumps(description, ensure_ascii=False)
     return (
