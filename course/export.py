@@ -335,7 +335,8 @@ _SWATCH_SHAPES = {
     "arrow": "height:0.25em;vertical-align:0.2em;clip-path:polygon(0 0,75% 0,100% 50%,75% 100%,0 100%)",
     "camera": "clip-path:polygon(0 50%,100% 0,100% 100%)",
     "surface": "",
-    "ring": "border-radius:50%;background:#FFFFFF !important;border:2px solid {colour}",
+    "ring": "box-sizing:border-box;border-radius:50%;background:#FFFFFF !important;"
+            "border:2px solid {colour}",
 }
 
 
