@@ -784,7 +784,10 @@ def _swap_in(staging: Path, out_dir: Path) -> None:
 
 
 def _student_exercises_dir(notebooks_dir: Path) -> Path:
-    return notebooks_dir / "exercises" / "student"
+    """Where the student exercise notebooks are, as the workbook lays them out."""
+    from course.exercises import folders
+
+    return notebooks_dir / folders.STUDENT_DIR.relative_to(folders.ROOT / "notebooks")
 
 
 def _clean_copy(notebook) -> str:
