@@ -32,7 +32,7 @@ import nbformat
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
-import test_browser as browser_helpers  # noqa: E402  (the server and Chromium set-up)
+import browser_support  # noqa: E402  (the server and Chromium set-up, shared with the tests)
 
 SCREEN = {"width": 1280, "height": 720}
 _HEADING = re.compile(r"^#{1,6}\s")
@@ -145,8 +145,8 @@ def main(argv: list[str] | None = None) -> int:
     from playwright.sync_api import sync_playwright
 
     home = Path(tempfile.mkdtemp(prefix="fit-slides-"))
-    port, token = browser_helpers._free_port(), secrets.token_hex(16)
-    environment = {**os.environ, **browser_helpers._write_isolated_config(home, port, token)}
+    port, token = browser_support.free_port(), secrets.token_hex(16)
+    environment = {**os.environ, **browser_support.write_isolated_config(home, port, token)}
     command = [str(ROOT / ".venv" / "bin" / "jupyter"), "lab", "--ip=127.0.0.1", "--no-browser",
                f"--notebook-dir={ROOT / 'notebooks'}"]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
@@ -158,11 +158,11 @@ def main(argv: list[str] | None = None) -> int:
     base = f"http://127.0.0.1:{port}"
     status = 0
     try:
-        browser_helpers._wait_until_answering(server, f"{base}/api/status?token={token}", log)
+        browser_support.wait_until_answering(server, f"{base}/api/status?token={token}", log)
         with sync_playwright() as playwright:
             chromium = playwright.chromium.launch(
                 executable_path=shutil.which("chromium") or shutil.which("chromium-browser"),
-                headless=True, args=browser_helpers.CHROMIUM_FLAGS)
+                headless=True, args=browser_support.CHROMIUM_FLAGS)
             for path in args.paths:
                 path = path.resolve()
                 if args.split_headings:

@@ -32,16 +32,15 @@ import re
 import secrets
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
-import urllib.request
 from pathlib import Path
 
 import pytest
 
 import process_tree
+from browser_support import CHROMIUM_FLAGS, free_port, wait_until_answering, write_isolated_config
 
 # make, Debian's Chromium, process sessions and /proc: Linux only, as the docstring says.
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
@@ -51,12 +50,6 @@ ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts" / "browser"
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
-# Chromium as root, without a network or a GPU (see the project's field notes).
-CHROMIUM_FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update",
-                  "--disable-sync"]
-
-SERVER_START_SECONDS = 120  # includes `make lab`'s set-up check
 NOTEBOOK_RUN_SECONDS = 90
 VIEWPORT = {"width": 1280, "height": 900}
 
@@ -84,12 +77,6 @@ def _require_browser():
     return chromium
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
-
-
 def _non_background_fraction(png: bytes) -> float:
     """The fraction of pixels that differ clearly from the picture's corner pixel."""
     import numpy as np
@@ -99,55 +86,6 @@ def _non_background_fraction(png: bytes) -> float:
     background = pixels[0, 0]
     different = np.abs(pixels - background).sum(axis=2) > 30
     return float(different.mean())
-
-
-def _write_isolated_config(home: Path, port: int, token: str) -> dict[str, str]:
-    """Config and settings folders for one server, as environment variables."""
-    config = home / "config"
-    settings = home / "settings"
-    config.mkdir()
-    server = {
-        "ServerApp": {"port": port, "port_retries": 0, "open_browser": False},
-        "IdentityProvider": {"token": token},
-        "LabApp": {"workspaces_dir": str(home / "workspaces"),
-                   "user_settings_dir": str(settings)},
-        # Checkpoints outside the repository (an absolute folder for every notebook).
-        "FileCheckpoints": {"checkpoint_dir": str(home / "checkpoints")},
-    }
-    for name in ("jupyter_server_config.json", "jupyter_lab_config.json"):
-        (config / name).write_text(json.dumps(server))
-    user_settings = {
-        # Keep every cell in the page, so that all outputs can be inspected.
-        "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
-        # Running the cells must never write the notebooks back into the repository.
-        "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
-        # No news or update check: there is no network, and no pop-up over the notebook.
-        "@jupyterlab/apputils-extension/notification.jupyterlab-settings":
-            {"fetchNews": "false", "checkForUpdates": False},
-    }
-    for relative, values in user_settings.items():
-        target = settings / relative
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(json.dumps(values))
-    return {"JUPYTER_CONFIG_DIR": str(config), "JUPYTER_RUNTIME_DIR": str(home / "runtime"),
-            "JUPYTER_TOKEN": token}
-
-
-def _wait_until_answering(process: subprocess.Popen, url: str, log: Path) -> None:
-    deadline = time.monotonic() + SERVER_START_SECONDS
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            raise AssertionError(f"`make lab` exited with {process.returncode}:\n"
-                                 f"{log.read_text(errors='replace')[-3000:]}")
-        try:
-            with urllib.request.urlopen(url, timeout=2) as response:
-                if response.status == 200:
-                    return
-        except OSError:
-            pass
-        time.sleep(0.5)
-    raise AssertionError(f"JupyterLab did not answer within {SERVER_START_SECONDS} s:\n"
-                         f"{log.read_text(errors='replace')[-3000:]}")
 
 
 @pytest.fixture(scope="module")
@@ -234,9 +172,9 @@ def lab_server(chromium_path, tmp_path_factory):
     served = home / "notebooks"
     shutil.copytree(ROOT / "notebooks", served,
                     ignore=shutil.ignore_patterns("my_exercises", "backups", ".ipynb_checkpoints"))
-    port = _free_port()
+    port = free_port()
     token = secrets.token_hex(16)
-    environment = {**os.environ, **_write_isolated_config(home, port, token)}
+    environment = {**os.environ, **write_isolated_config(home, port, token)}
     environment.pop("COURSE_FIGURES_BACKEND", None)  # the README's default: static
     log = home / "make-lab.log"
     with log.open("wb") as output:
@@ -244,7 +182,7 @@ def lab_server(chromium_path, tmp_path_factory):
                                 env=environment, stdout=output, stderr=subprocess.STDOUT)
     try:
         base = f"http://127.0.0.1:{port}"
-        _wait_until_answering(process, f"{base}/api/status?token={token}", log)
+        wait_until_answering(process, f"{base}/api/status?token={token}", log)
         yield base, token, served
     finally:
         stop_watched(process)
