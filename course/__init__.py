@@ -18,10 +18,16 @@ raytrace, precision, interactive, export
     the course page (08).
 tolerances
     The one home for numerical tolerances.
+
+The exercises and grading are packages of their own:
+
 checks
-    The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet".
+    The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet"
+    (an engine and one module per exercise set).
 exercises
     ``python -m course.exercises build``: student and solution notebooks from one source.
+grading
+    The lecturer's tools: autograders, the student release, and ``python -m course.grade``.
 
 Importing ``course`` loads nothing heavy; import the module you need.
 """

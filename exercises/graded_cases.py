@@ -3,7 +3,7 @@
 This file is not part of the package students install, nor of the student release
 (``python -m course.exercises release``). ``python -m course.exercises autograder``
 calls :func:`graded_cases` with a seed known only to the autograder it writes, and
-stores the resulting cases there as data. The practice cases in ``course/checks.py``
+stores the resulting cases there as data. The practice cases in ``course/checks/``
 stay what students see while they work; these are different ones:
 
 * fixed cases chosen to be asymmetric (off-centre eyes, both orientations of every
