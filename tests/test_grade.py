@@ -381,7 +381,7 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
     assert written
     files = [path for path in release.rglob("*") if path.is_file()]
     names = {path.relative_to(release).as_posix() for path in files}
-    assert not {"course/grade.py", "course/grading/batch.py", "course/grading/autograder.py",
+    assert not {"course/grade/__main__.py", "course/grading/batch.py", "course/grading/autograder.py",
                 "course/grading/_server.py"} & names
     assert not any(name.startswith("exercises/") or "solutions" in name or name.endswith(".zip")
                    for name in names)

@@ -52,9 +52,9 @@ ROOT = Path(__file__).resolve().parents[2]
 SOURCE_DIR = ROOT / "exercises" / "source"
 GRADED_CASES = ROOT / "exercises" / "graded_cases.py"
 
-#: Files of the package (paths within ``course/``) that stay out of the student release:
-#: the grader and the autograder builder.
-RELEASE_EXCLUDED = ("grade.py", "grading/batch.py", "grading/autograder.py", "grading/_server.py")
+#: Files and folders of the package (paths within ``course/``) that stay out of the student
+#: release: the grading command, the grader and the autograder builder.
+RELEASE_EXCLUDED = ("grade", "grading/batch.py", "grading/autograder.py", "grading/_server.py")
 
 
 def _answer_names(notebook: nbformat.NotebookNode, section_cells: Sequence[int]) -> set[str]:
