@@ -2,7 +2,7 @@
 
 Run them from the workbook's folder with the Python of its virtual environment::
 
-    python -m course lab     # copy the student exercises once, then start JupyterLab
+    python -m course lab     # make or update your exercise copies, then start JupyterLab
     python -m course test    # run every test (pytest with the project's settings)
 
 On Linux ``make lab`` and ``make test`` set up what is missing (``scripts/setup.sh``)
@@ -23,9 +23,10 @@ __all__ = ["lab", "test", "main"]
 
 USAGE = """usage: python -m course {lab,test} [ARGUMENTS ...]
 
-  lab   copy the student exercises once into notebooks/my_exercises/ (never
-        overwritten), then start JupyterLab on notebooks/; ARGUMENTS go to JupyterLab
-        (e.g. --no-browser, --port=8890, --notebook-dir=FOLDER)
+  lab   make your own copies of the exercises in notebooks/my_exercises/, or bring
+        them up to date with the lecturer's corrections (your answers are kept, the old
+        copy is backed up), then start JupyterLab on notebooks/; ARGUMENTS go to
+        JupyterLab (e.g. --no-browser, --port=8890, --notebook-dir=FOLDER)
   test  run every test with the project's settings; ARGUMENTS go to pytest
         (e.g. tests/test_numeric_projections.py -x)
 """
@@ -66,8 +67,8 @@ def _run(command: list[str], root: Path, environment: dict[str, str] | None = No
 
 
 def lab(arguments: Sequence[str] = ()) -> int:
-    """Copy the student exercises once, then run JupyterLab on the notebooks (127.0.0.1)."""
-    from course import exercises
+    """Make or update the student's exercise copies, then run JupyterLab on the notebooks (127.0.0.1)."""
+    from course import exercises, exercises_update
 
     root = _checkout()
     arguments = list(arguments)
@@ -78,8 +79,14 @@ def lab(arguments: Sequence[str] = ()) -> int:
     student_dir = root / "notebooks" / "exercises" / "student"
     if student_dir.is_dir():
         mine = Path(notebook_dir) / exercises.MY_EXERCISES_DIR.name
-        copied = exercises.copy_for_student(mine, student_dir)
-        print(f"your exercises: {mine} ({len(copied)} new; your own copies are never overwritten)")
+        try:
+            for report in exercises_update.update_copies(mine, student_dir):
+                print("\n".join(report.lines()))
+        except OSError as problem:  # a full disk: JupyterLab still starts, the copies are whole
+            print(f"warning: your exercise copies were not all updated: {problem}",
+                  file=sys.stderr)
+        print(f"your exercises: {mine} (your answers are kept; old copies in "
+              f"{mine / exercises_update.BACKUP_FOLDER})")
     command = [sys.executable, "-m", "jupyterlab", "--ip=127.0.0.1", *arguments]
     if hasattr(os, "geteuid") and os.geteuid() == 0 and "--allow-root" not in arguments:
         command.append("--allow-root")  # JupyterLab refuses root otherwise (containers, CI)

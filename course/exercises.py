@@ -511,6 +511,41 @@ def _run_lecturer_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _copy_command(args: argparse.Namespace, folders: dict[str, Path]) -> int:
+    """``copy``: make the student's copies, or bring them up to date (course.exercises_update)."""
+    from course import atomic, exercises_update
+
+    target = args.to
+    if target is None:
+        target = folders["student_dir"].parent.parent / MY_EXERCISES_DIR.name
+    try:
+        reports = exercises_update.update_copies(target, folders["student_dir"])
+    except atomic.AtomicWriteError as problem:
+        print(f"error: {problem}; the copies written before it are complete", file=sys.stderr)
+        return 1
+    except ValueError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted: every copy is either updated or as it was (backups in "
+              f"{_shown(target / exercises_update.BACKUP_FOLDER)})", file=sys.stderr)
+        return 130
+    workbook = target.resolve().parent.parent
+
+    def shown(path: Path) -> str:  # relative to the workbook: notebooks/my_exercises/…
+        try:
+            return path.resolve().relative_to(workbook).as_posix()
+        except ValueError:
+            return str(path)
+
+    for report in reports:
+        for line in report.lines(shown):
+            print(line)
+    print(f"your exercises: {shown(target)}/ (your answers are kept; the old version of an "
+          f"updated copy is in {shown(target / exercises_update.BACKUP_FOLDER)}/)")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.exercises",
                                      description=__doc__.splitlines()[0])
@@ -524,7 +559,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     check_command = commands.add_parser(
         "check", help="exit 1 when a generated notebook is stale or was edited")
     copy_command = commands.add_parser(
-        "copy", help="copy the student notebooks to the student's own folder (never overwriting)")
+        "copy", help="make or update the student's own copies (answers kept, backups kept)")
     copy_command.add_argument("--to", type=Path, help="the folder (default: notebooks/my_exercises)")
     for command in (build_command, check_command, copy_command):
         _folder_arguments(command)
@@ -541,14 +576,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"wrote {_shown(path)}")
             return 0
         if args.command == "copy":
-            target = args.to
-            if target is None:
-                target = folders["student_dir"].parent.parent / MY_EXERCISES_DIR.name
-            copied = copy_for_student(target, folders["student_dir"])
-            for path in copied:
-                print(f"copied {_shown(path)}")
-            print(f"your exercises: {_shown(target)} ({len(copied)} new, existing ones kept)")
-            return 0
+            return _copy_command(args, folders)
         stale, edited = _compare(**folders)
     except EditedNotebookError as problem:
         print(f"error: {problem}", file=sys.stderr)

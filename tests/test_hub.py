@@ -45,8 +45,11 @@ def test_the_image_installs_this_repository():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux") or shutil.which("bash") is None,
                     reason="Linux only: binder/start is a bash script run in the hub's container")
-def test_start_points_trame_at_the_users_server_proxy():
-    environment = {**os.environ, "JUPYTERHUB_SERVICE_PREFIX": "/user/ana/"}
+def test_start_points_trame_at_the_users_server_proxy(tmp_path):
+    # REPO_DIR: a folder of its own, so that the start script's exercise copy (which fails
+    # there, without notebooks, and says so) never writes into the checkout.
+    environment = {**os.environ, "JUPYTERHUB_SERVICE_PREFIX": "/user/ana/",
+                   "REPO_DIR": str(tmp_path)}
     environment.pop("PYVISTA_TRAME_SERVER_PROXY_PREFIX", None)
     shown = subprocess.run([str(BINDER / "start"), "env"], env=environment,
                            capture_output=True, text=True, check=True).stdout

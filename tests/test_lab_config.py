@@ -44,6 +44,9 @@ def test_start_page_links_every_lecture_notebook_and_each_link_exists():
     for lecture in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
         assert f"]({lecture.name})" in text, f"the start page does not link {lecture.name}"
     for target in re.findall(r"\]\(([^)#]+\.ipynb)\)", text):
+        if target.startswith("my_exercises/"):
+            # The student's own copy, made by the page's first cell from the student notebook.
+            target = "exercises/student/" + target.removeprefix("my_exercises/")
         assert (ROOT / "notebooks" / target).is_file(), f"broken link to {target}"
 
 
