@@ -28,3 +28,9 @@ Importing ``course`` loads nothing heavy; import the module you need.
 
 __version__ = "0.1.0"
 
+
+# In a Jupyter kernel, a NameError of a cell (the imports not run after a restart) is shown
+# as a short hint instead of a traceback (course/restart_hint.py); elsewhere this does nothing.
+from course import restart_hint as _restart_hint  # noqa: E402
+
+_restart_hint.install()

@@ -353,3 +353,82 @@ def test_answer_slots_are_keyed_on_the_name_they_set():
     lines = ["P, plane = (1, 2, 5), (0, 0, 1, -2)", "v, a = ..., ...  # your answer here",
              "def f(P):", "    ...  # your code here", "checks.sign_rule(v, a, P, plane)"]
     assert exercises_update.answer_slots(lines) == {1: "answer v, a", 3: "body of f"}
+
+
+# §1: every link a student follows opens their own copy, wherever the workbook runs.
+
+LECTURES = {"01_point_onto_plane": "01_point_onto_plane", "02_segment_onto_plane": "02_segment_onto_plane",
+            "03_perspective_projection": "03_perspective",
+            "04_sphere_and_spherical_coordinates": "04_sphere", "05_ray_sphere_intersection": "05_ray_sphere"}
+
+
+def _links(path: Path) -> list[str]:
+    import re
+
+    notebook = nbformat.read(path, as_version=4)
+    text = "\n".join(cell.source for cell in notebook.cells if cell.cell_type == "markdown")
+    return re.findall(r"\]\(([^)#]+\.ipynb)\)", text)
+
+
+def test_every_exercise_link_opens_the_students_own_copy():
+    student_sets = sorted(path.stem for path in exercises.STUDENT_DIR.glob("*.ipynb"))
+    start = _links(ROOT / "notebooks" / "index.ipynb")
+    assert sorted(link for link in start if "exercises" in link) == \
+        [f"my_exercises/{name}.ipynb" for name in student_sets]
+    for lecture, exercise_set in LECTURES.items():
+        links = _links(ROOT / "notebooks" / f"{lecture}.ipynb")
+        assert f"my_exercises/{exercise_set}.ipynb" in links, lecture
+        assert not [link for link in links if link.startswith("exercises/")], lecture
+
+
+def test_the_start_page_describes_the_one_cell_layout():
+    notebook = nbformat.read(ROOT / "notebooks" / "index.ipynb", as_version=4)
+    text = " ".join(" ".join(cell.source.split()) for cell in notebook.cells)
+    assert "run the check below" not in text
+    assert "Each exercise is one cell" in text and "checked" not in text or "cell below it" in text
+
+
+def _workbook_with_student_notebooks(root: Path) -> Path:
+    import shutil
+
+    shutil.copytree(exercises.STUDENT_DIR, root / "notebooks" / "exercises" / "student")
+    return root
+
+
+def test_the_start_pages_first_cell_makes_and_updates_the_copies(tmp_path):
+    """On a hub nobody runs `make lab`: the start page's first code cell makes the copies."""
+    root = _workbook_with_student_notebooks(tmp_path)
+    notebook = nbformat.read(ROOT / "notebooks" / "index.ipynb", as_version=4)
+    first_code = next(cell for cell in notebook.cells if cell.cell_type == "code")
+    assert notebook.cells.index(first_code) <= 2  # right below the title
+    script = tmp_path / "first_cell.ipy"
+    script.write_text(first_code.source, encoding="utf-8")
+    ipython = [sys.executable, "-m", "IPython", "--no-banner", "--quick", str(script)]
+    # The kernel of a notebook runs in the notebook's folder.
+    first = subprocess.run(ipython, cwd=root / "notebooks", capture_output=True, text=True, timeout=120)
+    assert first.returncode == 0, first.stdout + first.stderr
+    made = sorted(path.name for path in (root / "notebooks" / "my_exercises").glob("*.ipynb"))
+    assert made == sorted(path.name for path in exercises.STUDENT_DIR.glob("*.ipynb"))
+    assert "01_point_onto_plane.ipynb: new" in first.stdout
+    again = subprocess.run(ipython, cwd=root / "notebooks", capture_output=True, text=True, timeout=120)
+    assert "01_point_onto_plane.ipynb: up to date" in again.stdout and "Error" not in again.stdout
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="binder/start is a bash script")
+def test_the_hubs_start_script_makes_the_copies_and_always_starts_the_server(tmp_path):
+    import os
+
+    root = _workbook_with_student_notebooks(tmp_path / "repo")
+    environment = {**os.environ, "REPO_DIR": str(root),
+                   "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    result = subprocess.run([str(ROOT / "binder" / "start"), "echo", "server started"],
+                            env=environment, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[-1] == "server started"
+    assert len(list((root / "notebooks" / "my_exercises").glob("*.ipynb"))) == 5
+    # Without student notebooks the copy fails, says so, and the server starts all the same.
+    empty = {**environment, "REPO_DIR": str(tmp_path / "empty")}
+    broken = subprocess.run([str(ROOT / "binder" / "start"), "echo", "server started"],
+                            env=empty, capture_output=True, text=True, timeout=120)
+    assert broken.returncode == 0 and broken.stdout.splitlines()[-1] == "server started"
+    assert "no student notebooks" in broken.stderr
