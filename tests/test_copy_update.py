@@ -385,7 +385,7 @@ def test_the_start_page_describes_the_one_cell_layout():
     notebook = nbformat.read(ROOT / "notebooks" / "index.ipynb", as_version=4)
     text = " ".join(" ".join(cell.source.split()) for cell in notebook.cells)
     assert "run the check below" not in text
-    assert "Each exercise is one cell" in text and "checked" not in text or "cell below it" in text
+    assert "Each exercise is one cell" in text and "then the check in the cell below it" in text
 
 
 def _workbook_with_student_notebooks(root: Path) -> Path:
