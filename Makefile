@@ -14,8 +14,9 @@ NOTEBOOK_DIR ?= notebooks
 setup:
 	bash scripts/setup.sh
 
-# Students' answers go into their own copies in $(NOTEBOOK_DIR)/my_exercises/, made once
-# and never overwritten (not in git, not run by the tests).
+# Students' answers go into their own copies in $(NOTEBOOK_DIR)/my_exercises/ (not in git,
+# not run by the tests): made when missing, else brought up to date with the lecturer's
+# corrections, answers kept, the old copy backed up (python -m course.exercises copy).
 lab: setup
 	$(VENV)/bin/python -m course lab --no-browser --notebook-dir=$(NOTEBOOK_DIR) $(LAB_ARGS)
 

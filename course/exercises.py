@@ -41,6 +41,9 @@ Commands
     Generate both versions of every source (or of the named ones, e.g.
     ``01_point_onto_plane``) and execute them with ``scripts/execute_notebooks.py``,
     so that the stored outputs are those of a fresh run.
+``python -m course.exercises copy [--to FOLDER]``
+    Make the student's own copies in ``notebooks/my_exercises/``, or bring them up to
+    date with the answers kept (:mod:`course.exercises_update`).
 ``python -m course.exercises check``
     Exit with status 1 when a committed notebook is stale: when its cells (type,
     source, tags) differ from what ``build`` would generate now, or when one is
@@ -85,7 +88,7 @@ ROOT = _default_root()
 SOURCE_DIR = ROOT / "exercises" / "source"
 SOLUTIONS_DIR = ROOT / "notebooks" / "exercises" / "solutions"
 STUDENT_DIR = ROOT / "notebooks" / "exercises" / "student"
-#: The student's own copies (``make lab`` makes them): never overwritten, not in git.
+#: The student's own copies (``copy`` makes and updates them, answers kept): not in git.
 MY_EXERCISES_DIR = ROOT / "notebooks" / "my_exercises"
 #: Notebook metadata in which ``build`` records the fingerprint of the cells it wrote.
 BUILD_RECORD_KEY = "course_exercises"
@@ -414,8 +417,10 @@ def edited_notebooks(source_dir: Path | None = None, solutions_dir: Path | None 
 def copy_for_student(target_dir: Path | None = None, student_dir: Path | None = None) -> list[Path]:
     """Copy the student notebooks into the student's own folder, never overwriting one.
 
-    ``make lab`` calls this: ``notebooks/my_exercises/`` (not in git, not run by the
-    tests, never written by ``build``) gets each student notebook it does not have yet.
+    ``notebooks/my_exercises/`` (not in git, not run by the tests, never written by
+    ``build``) gets each student notebook it does not have yet. The ``copy`` command
+    (and ``make lab``) uses :func:`course.exercises_update.update_copies` instead, which
+    also brings existing copies up to date with the answers kept.
 
     Returns
     -------
