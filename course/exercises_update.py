@@ -286,21 +286,27 @@ def merge_copy(mine: nbformat.NotebookNode,
         name = names_new.get(cell_id)
         own = mine_by_id.get(cell_id)
         orphans: dict[str, list[str]] = {}
+        kept_here: list[nbformat.NotebookNode] = []
         if own is None:
             merged_cell = _clean(new_cell)
             changes.append(f"{name}: restored (it was missing from your copy)" if cell_id in base
                            else f"{name}: new in the lecturer's version")
         elif new_cell.cell_type != "code" or own.cell_type != "code":
-            merged_cell = _clean(new_cell)
-            if own.source != new_cell.source:
-                if record and own.source != base.get(cell_id, own.source):
-                    changes.append(f"{name}: your edits of the lecturer's text were replaced by "
-                                   "the lecturer's text (the old text is in the backup)")
-                else:
-                    changes.append(f"{name}: the text changed")
-            elif own.cell_type == new_cell.cell_type:
+            # Text: the lecturer's when the lecturer changed it; else the student's, as it is.
+            lecturer_changed = base.get(cell_id, new_cell.source) != new_cell.source
+            student_changed = own.source != base.get(cell_id, own.source)
+            if own.cell_type == new_cell.cell_type and not lecturer_changed:
                 merged_cell = copy.deepcopy(own)
                 merged_cell.metadata = copy.deepcopy(new_cell.metadata)
+            else:
+                merged_cell = _clean(new_cell)
+                if own.source != new_cell.source:
+                    changes.append(f"{name}: the text changed")
+                if student_changed and own.source != new_cell.source:
+                    changes.append(f"{name}: you had edited this text; your version is kept, "
+                                   "marked, in a cell \"Kept from your earlier copy\"")
+                    kept_here = _kept_cells(own.source, f"The lecturer changed a text of {name} "
+                                                        "that you had edited.")
         else:
             merge = _merge_code(base.get(cell_id, new_cell.source), own.source, new_cell.source)
             orphans = merge.orphans
@@ -319,6 +325,7 @@ def merge_copy(mine: nbformat.NotebookNode,
                 changes.append(f"{name}: the exercise no longer has your {key}; what you typed "
                                "is kept, marked, in a cell \"Kept from your earlier copy\"")
         cells.append(merged_cell)
+        cells.extend(kept_here)
         for key, lines in orphans.items():
             cells.extend(_kept_cells("\n".join(lines),
                                      f"Exercise {name} no longer has your {key} (the lecturer "

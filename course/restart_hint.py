@@ -19,6 +19,7 @@ Nothing above this cell has run since the kernel started: run the cells above it
 
 from __future__ import annotations
 
+import sys
 from types import TracebackType
 
 __all__ = ["hint_for", "install"]
@@ -55,11 +56,10 @@ def _show(shell, error_type, error, traceback, tb_offset=None) -> list[str]:
 
 def install() -> bool:
     """Show NameErrors of the running IPython kernel with the hint; False outside IPython."""
-    try:
-        from IPython import get_ipython
-    except ImportError:
+    ipython = sys.modules.get("IPython")  # a kernel has imported it; a script need not pay for it
+    if ipython is None:
         return False
-    shell = get_ipython()
+    shell = ipython.get_ipython()
     if shell is None:
         return False
     if NameError not in getattr(shell, "custom_exceptions", ()):

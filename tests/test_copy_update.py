@@ -432,3 +432,21 @@ def test_the_hubs_start_script_makes_the_copies_and_always_starts_the_server(tmp
                             env=empty, capture_output=True, text=True, timeout=120)
     assert broken.returncode == 0 and broken.stdout.splitlines()[-1] == "server started"
     assert "no student notebooks" in broken.stderr
+
+
+def test_notes_in_a_text_cell_stay_until_the_lecturer_changes_that_text(workbook):
+    notebook = workbook.notebook()
+    cell = workbook.cell("s-04", notebook)
+    edited = cell.source + "\n\nMy note: divide by ‖n‖ = 3."
+    cell.source = edited
+    nbformat.write(notebook, workbook.copy_path)
+    assert [report.status for report in workbook.copy()] == ["up to date"]
+    assert workbook.cell("s-04").source == edited  # the lecturer did not change it: the student's
+
+    workbook.lecturer_writes(text_1_2="The plane 2x + y + 2z − 6 = 0, corrected.")
+    (report,) = workbook.copy()
+    notebook = workbook.notebook()
+    assert workbook.cell("s-04", notebook).source.endswith("corrected.")
+    kept = [cell for cell in notebook.cells if cell.cell_type == "raw"]
+    assert [cell.source for cell in kept] == [edited]
+    assert any("you had edited this text" in change for change in report.changes)
