@@ -16,6 +16,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from hypothesis import given, settings, strategies as st
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from course import exercises, exercises_update
@@ -450,3 +451,45 @@ def test_notes_in_a_text_cell_stay_until_the_lecturer_changes_that_text(workbook
     kept = [cell for cell in notebook.cells if cell.cell_type == "raw"]
     assert [cell.source for cell in kept] == [edited]
     assert any("you had edited this text" in change for change in report.changes)
+
+
+# A property: whatever a student types as answer lines, the lecturer's changes of the given
+# data bring the new data and leave those lines as they were typed, in order.
+
+
+LECTURER_LINE_KEYS = {"=P,plane", "checks.distance_to_plane(", "checks.project_point_function("}
+
+
+def _typed_line(indent: str = ""):
+    text = st.text(st.characters(blacklist_categories=("Cs", "Cc", "Zl", "Zp")), min_size=1,
+                   max_size=40)
+    return text.map(lambda line: indent + line).filter(
+        lambda line: line.strip() != "" and "..." not in line
+        and exercises_update._line_key(line) not in LECTURER_LINE_KEYS
+        and not line.lstrip().startswith(("def ", "P, plane", "checks.")))
+
+
+def _versions(data: str):
+    source = _source(data_1_1=data)
+    student = exercises.student_version(source, "09_set.ipynb")
+    student.metadata[exercises.BUILD_RECORD_KEY] = {"source": "09_set.ipynb"}
+    return student
+
+
+@settings(max_examples=60, deadline=None)
+@given(answer=st.lists(_typed_line(), min_size=1, max_size=3),
+       body=st.lists(_typed_line("    "), min_size=1, max_size=3),
+       new_data=st.sampled_from(["(1, 2, 6), (0, 0, 1, -2)", "(3, 2, 1), (0, 1, 0, 0)"]))
+def test_typed_answers_survive_any_data_change_byte_for_byte(answer, body, new_data):
+    mine = exercises_update.fresh_copy(_versions("(1, 2, 5), (0, 0, 1, -2)"))
+    cells = {cell.id: cell for cell in mine.cells}
+    cells["s-03"].source = cells["s-03"].source.replace("a_warm_up = ...  # your answer here",
+                                                        "\n".join(answer))
+    cells["s-09"].source = cells["s-09"].source.replace("    ...  # your code here", "\n".join(body))
+    merged, _ = exercises_update.merge_copy(mine, _versions(new_data))
+    merged_cells = {cell.id: cell for cell in merged.cells}
+    assert merged_cells["s-03"].source.split("\n") == [
+        f"P, plane = {new_data}", *answer, "checks.distance_to_plane(a_warm_up, P, plane)"]
+    assert merged_cells["s-09"].source.split("\n") == ["def project_point(P, plane):", *body]
+    again, changes = exercises_update.merge_copy(merged, _versions(new_data))
+    assert nbformat.writes(again) == nbformat.writes(merged) and changes == []
