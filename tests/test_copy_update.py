@@ -493,3 +493,26 @@ def test_typed_answers_survive_any_data_change_byte_for_byte(answer, body, new_d
     assert merged_cells["s-09"].source.split("\n") == ["def project_point(P, plane):", *body]
     again, changes = exercises_update.merge_copy(merged, _versions(new_data))
     assert nbformat.writes(again) == nbformat.writes(merged) and changes == []
+
+
+@pytest.mark.parametrize("problem, status", [
+    ("disk full", 1), ("interrupted", 130)])
+def test_a_full_disk_or_ctrl_c_leaves_each_copy_whole_and_says_so_in_one_line(
+        workbook, monkeypatch, capsys, problem, status):
+    from course import atomic
+
+    _answer_everything(workbook)
+    before = workbook.copy_path.read_bytes()
+    workbook.lecturer_writes(data_1_1="(1, 2, 6), (0, 0, 1, -2)")
+
+    def fails(path, notebook):
+        if problem == "interrupted":
+            raise KeyboardInterrupt
+        raise atomic.AtomicWriteError(28, f"cannot write {path}: disk full")
+
+    monkeypatch.setattr(exercises_update.atomic, "write_notebook", fails)
+    assert exercises.main(["copy", "--root", str(workbook.root)]) == status
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert ("disk full" in err) if status == 1 else err.startswith("interrupted:")
+    assert workbook.copy_path.read_bytes() == before  # the student's copy as it was
