@@ -62,7 +62,8 @@ import nbformat
 from course import atomic
 
 __all__ = ["COPY_RECORD_KEY", "BACKUP_FOLDER", "ANSWER_MARK", "CODE_MARK", "CopyReport",
-           "fresh_copy", "merge_copy", "update_copies", "answer_slots"]
+           "BUILD_RECORD_KEY", "KEPT_TAG", "fresh_copy", "merge_copy", "update_copies",
+           "answer_slots", "line_key"]
 
 #: Notebook metadata of a copy: the lecturer's version it was made from or updated to.
 COPY_RECORD_KEY = "course_copy"
@@ -72,7 +73,7 @@ BACKUP_FOLDER = "backups"
 ANSWER_MARK = "# your answer here"
 CODE_MARK = "# your code here"
 #: The build record of a generated notebook; a copy is the student's own, so it is dropped.
-_BUILD_RECORD_KEY = "course_exercises"
+BUILD_RECORD_KEY = "course_exercises"
 #: Marks a raw cell that keeps what the lecturer's version no longer has.
 KEPT_TAG = "kept-from-your-earlier-copy"
 
@@ -111,7 +112,7 @@ def answer_slots(lines: Sequence[str]) -> dict[int, str]:
     return slots
 
 
-def _line_key(line: str) -> str | None:
+def line_key(line: str) -> str | None:
     """What a line sets or calls (``P, plane``; ``checks.sign_rule``), to pair an edited line
     with the line of the lecturer it was made from."""
     assignment = _ASSIGNMENT.match(line)
@@ -154,11 +155,11 @@ def _merge_code(base: str, mine: str, new: str) -> _CellMerge:
                     answers.setdefault(base_slots[i1 + offset], []).append((j1 + offset, _SLOT_LINE))
             continue
         slots_here = [base_slots[index] for index in range(i1, i2) if index in base_slots]
-        lecturer_keys = {_line_key(base_lines[index]) for index in range(i1, i2)
+        lecturer_keys = {line_key(base_lines[index]) for index in range(i1, i2)
                          if index not in base_slots} - {None}
         for j in range(j1, j2):
             line = mine_lines[j]
-            if _line_key(line) in lecturer_keys:
+            if line_key(line) in lecturer_keys:
                 replaced.append(line)  # an edit of the given data or the check: undone
                 continue
             owner = slots_here[0] if slots_here else nearest_slot(i1)
@@ -213,7 +214,7 @@ def _clean(cell: nbformat.NotebookNode) -> nbformat.NotebookNode:
 
 
 def _record(notebook: nbformat.NotebookNode) -> dict[str, str]:
-    return {"source": notebook.metadata.get(_BUILD_RECORD_KEY, {}).get("source", ""),
+    return {"source": notebook.metadata.get(BUILD_RECORD_KEY, {}).get("source", ""),
             "cells": {cell.id: cell.source for cell in notebook.cells if "id" in cell}}
 
 
@@ -223,7 +224,7 @@ def fresh_copy(student_notebook: nbformat.NotebookNode) -> nbformat.NotebookNode
     notebook = copy.deepcopy(student_notebook)
     notebook.cells = [_clean(cell) for cell in notebook.cells]
     notebook.metadata[COPY_RECORD_KEY] = _record(notebook)
-    notebook.metadata.pop(_BUILD_RECORD_KEY, None)
+    notebook.metadata.pop(BUILD_RECORD_KEY, None)
     return notebook
 
 
@@ -335,10 +336,10 @@ def merge_copy(mine: nbformat.NotebookNode,
     merged = copy.deepcopy(mine)
     merged.cells = cells
     for key, value in lecturers.metadata.items():
-        if key != _BUILD_RECORD_KEY:
+        if key != BUILD_RECORD_KEY:
             merged.metadata[key] = copy.deepcopy(value)
     merged.metadata[COPY_RECORD_KEY] = _record(lecturers)
-    merged.metadata.pop(_BUILD_RECORD_KEY, None)
+    merged.metadata.pop(BUILD_RECORD_KEY, None)
     merged.nbformat, merged.nbformat_minor = lecturers.nbformat, lecturers.nbformat_minor
     return merged, changes
 

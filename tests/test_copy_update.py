@@ -347,7 +347,7 @@ def test_the_copy_command_answers_a_missing_folder_in_one_line(tmp_path):
 def test_the_placeholders_are_the_builders():
     assert exercises.ANSWER_PLACEHOLDER.endswith(exercises_update.ANSWER_MARK)
     assert exercises.CODE_PLACEHOLDER.endswith(exercises_update.CODE_MARK)
-    assert exercises.BUILD_RECORD_KEY == exercises_update._BUILD_RECORD_KEY
+    assert exercises.BUILD_RECORD_KEY == exercises_update.BUILD_RECORD_KEY
 
 
 def test_answer_slots_are_keyed_on_the_name_they_set():
@@ -465,7 +465,7 @@ def _typed_line(indent: str = ""):
                    max_size=40)
     return text.map(lambda line: indent + line).filter(
         lambda line: line.strip() != "" and "..." not in line
-        and exercises_update._line_key(line) not in LECTURER_LINE_KEYS
+        and exercises_update.line_key(line) not in LECTURER_LINE_KEYS
         and not line.lstrip().startswith(("def ", "P, plane", "checks.")))
 
 
