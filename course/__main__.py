@@ -68,7 +68,8 @@ def _run(command: list[str], root: Path, environment: dict[str, str] | None = No
 
 def lab(arguments: Sequence[str] = ()) -> int:
     """Make or update the student's exercise copies, then run JupyterLab on the notebooks (127.0.0.1)."""
-    from course import exercises, exercises_update
+    from course import exercises
+    from course.exercises import update as exercises_update
 
     root = _checkout()
     arguments = list(arguments)

@@ -19,7 +19,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from course import exercises, exercises_update
+from course import exercises
+from course.exercises import builder
+from course.exercises import update as exercises_update
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -345,8 +347,8 @@ def test_the_copy_command_answers_a_missing_folder_in_one_line(tmp_path):
 
 
 def test_the_placeholders_are_the_builders():
-    assert exercises.ANSWER_PLACEHOLDER.endswith(exercises_update.ANSWER_MARK)
-    assert exercises.CODE_PLACEHOLDER.endswith(exercises_update.CODE_MARK)
+    assert builder.ANSWER_PLACEHOLDER.endswith(exercises_update.ANSWER_MARK)
+    assert builder.CODE_PLACEHOLDER.endswith(exercises_update.CODE_MARK)
     assert exercises.BUILD_RECORD_KEY == exercises_update.BUILD_RECORD_KEY
 
 

@@ -69,7 +69,7 @@ __all__ = ["COPY_RECORD_KEY", "BACKUP_FOLDER", "ANSWER_MARK", "CODE_MARK", "Copy
 COPY_RECORD_KEY = "course_copy"
 #: The folder, inside the copies' folder, that keeps each copy as it was before an update.
 BACKUP_FOLDER = "backups"
-#: The comments of the builder's placeholders (``course.exercises``).
+#: The comments of the builder's placeholders (``course.exercises.builder``).
 ANSWER_MARK = "# your answer here"
 CODE_MARK = "# your code here"
 #: The build record of a generated notebook; a copy is the student's own, so it is dropped.
