@@ -21,7 +21,11 @@ tolerances
 checks
     The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet".
 exercises
-    ``python -m course.exercises build``: student and solution notebooks from one source.
+    ``python -m course.exercises build``: student and solution notebooks from one source;
+    ``copy``: the student's own copies, kept up to date with the answers kept (``update``).
+restart_hint
+    After a kernel restart, a cell's NameError is shown as a two-line hint (installed
+    here, in a Jupyter kernel only).
 
 Importing ``course`` loads nothing heavy; import the module you need.
 """
