@@ -18,11 +18,17 @@ raytrace, precision, interactive, export
     the course page (08).
 tolerances
     The one home for numerical tolerances.
+
+The exercises and grading are packages of their own:
+
 checks
-    The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet".
+    The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet"
+    (an engine and one module per exercise set).
 exercises
     ``python -m course.exercises build``: student and solution notebooks from one source;
     ``copy``: the student's own copies, kept up to date with the answers kept (``update``).
+grading
+    The lecturer's tools: autograders, the student release, and ``python -m course.grade``.
 restart_hint
     After a kernel restart, a cell's NameError is shown as a two-line hint (installed
     here, in a Jupyter kernel only).
