@@ -25,12 +25,22 @@ checks
     The exercises' checks: ✓ with a reason, ✗ with a hint, or "not answered yet"
     (an engine and one module per exercise set).
 exercises
-    ``python -m course.exercises build``: student and solution notebooks from one source.
+    ``python -m course.exercises build``: student and solution notebooks from one source;
+    ``copy``: the student's own copies, kept up to date with the answers kept (``update``).
 grading
     The lecturer's tools: autograders, the student release, and ``python -m course.grade``.
+restart_hint
+    After a kernel restart, a cell's NameError is shown as a two-line hint (installed
+    here, in a Jupyter kernel only).
 
 Importing ``course`` loads nothing heavy; import the module you need.
 """
 
 __version__ = "0.1.0"
 
+
+# In a Jupyter kernel, a NameError of a cell (the imports not run after a restart) is shown
+# as a short hint instead of a traceback (course/restart_hint.py); elsewhere this does nothing.
+from course import restart_hint as _restart_hint  # noqa: E402
+
+_restart_hint.install()

@@ -16,8 +16,8 @@ Commands
     source, tags) differ from what ``build`` would generate now, or when one is
     missing or has no source. Outputs are not compared here; nbval compares them.
 ``python -m course.exercises copy [--to FOLDER]``
-    Copy the student notebooks into the student's own folder (``notebooks/my_exercises``),
-    never overwriting one.
+    Make the student's own copies in ``notebooks/my_exercises/``, or bring them up to
+    date with the lecturer's corrections, answers kept (:mod:`course.exercises.update`).
 ``python -m course.exercises autograder OUT/`` and ``release OUT/``
     The lecturer's autograders and the student release (:mod:`course.grading.autograder`).
 """
@@ -30,8 +30,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from course.exercises import folders
+from course import atomic
+from course.exercises import update
 from course.exercises.builder import (EditedNotebookError, MarkerError, MissingFolderError, _compare, _shown,
-                                      build, copy_for_student)
+                                      build)
 
 __all__ = ["main"]
 
@@ -103,6 +105,40 @@ def _run_lecturer_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _copy_command(args: argparse.Namespace, chosen: dict[str, Path]) -> int:
+    """``copy``: make the student's copies, or bring them up to date (course.exercises.update)."""
+    target = args.to
+    if target is None:
+        target = chosen["student_dir"].parent.parent / folders.MY_EXERCISES_DIR.name
+    backups = target / update.BACKUP_FOLDER
+    try:
+        reports = update.update_copies(target, chosen["student_dir"])
+    except atomic.AtomicWriteError as problem:
+        print(f"error: {problem}; the copies written before it are complete", file=sys.stderr)
+        return 1
+    except ValueError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"interrupted: every copy is either updated or as it was (backups in {backups})",
+              file=sys.stderr)
+        return 130
+    workbook = target.resolve().parent.parent
+
+    def shown(path: Path) -> str:  # relative to the workbook: notebooks/my_exercises/…
+        try:
+            return path.resolve().relative_to(workbook).as_posix()
+        except ValueError:
+            return str(path)
+
+    for report in reports:
+        for line in report.lines(shown):
+            print(line)
+    print(f"your exercises: {shown(target)}/ (your answers are kept; the old version of an "
+          f"updated copy is in {shown(backups)}/)")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m course.exercises",
                                      description=__doc__.splitlines()[0])
@@ -116,7 +152,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     check_command = commands.add_parser(
         "check", help="exit 1 when a generated notebook is stale or was edited")
     copy_command = commands.add_parser(
-        "copy", help="copy the student notebooks to the student's own folder (never overwriting)")
+        "copy", help="make or update the student's own copies (answers kept, backups kept)")
     copy_command.add_argument("--to", type=Path, help="the folder (default: notebooks/my_exercises)")
     for command in (build_command, check_command, copy_command):
         _folder_arguments(command)
@@ -133,14 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"wrote {_shown(path)}")
             return 0
         if args.command == "copy":
-            target = args.to
-            if target is None:
-                target = chosen["student_dir"].parent.parent / folders.MY_EXERCISES_DIR.name
-            copied = copy_for_student(target, chosen["student_dir"])
-            for path in copied:
-                print(f"copied {_shown(path)}")
-            print(f"your exercises: {_shown(target)} ({len(copied)} new, existing ones kept)")
-            return 0
+            return _copy_command(args, chosen)
         stale, edited = _compare(**chosen)
     except EditedNotebookError as problem:
         print(f"error: {problem}", file=sys.stderr)

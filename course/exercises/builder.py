@@ -389,8 +389,10 @@ def edited_notebooks(source_dir: Path | None = None, solutions_dir: Path | None 
 def copy_for_student(target_dir: Path | None = None, student_dir: Path | None = None) -> list[Path]:
     """Copy the student notebooks into the student's own folder, never overwriting one.
 
-    ``make lab`` calls this: ``notebooks/my_exercises/`` (not in git, not run by the
-    tests, never written by ``build``) gets each student notebook it does not have yet.
+    ``notebooks/my_exercises/`` (not in git, not run by the tests, never written by
+    ``build``) gets each student notebook it does not have yet. The ``copy`` command (and
+    ``make lab``) uses :func:`course.exercises.update.update_copies` instead, which also
+    brings existing copies up to date with the answers kept.
 
     Returns
     -------

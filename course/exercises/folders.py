@@ -24,5 +24,5 @@ ROOT = _default_root()
 SOURCE_DIR = ROOT / "exercises" / "source"
 SOLUTIONS_DIR = ROOT / "notebooks" / "exercises" / "solutions"
 STUDENT_DIR = ROOT / "notebooks" / "exercises" / "student"
-#: The student's own copies (``make lab`` makes them): never overwritten, not in git.
+#: The student's own copies (``copy`` makes and updates them, answers kept): not in git.
 MY_EXERCISES_DIR = ROOT / "notebooks" / "my_exercises"
