@@ -47,6 +47,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from course import validate
 from course.tolerances import TOL
 
 __all__ = [
@@ -91,6 +92,53 @@ def _tangent_bounds(side: NDArray[np.float64], depth: NDArray[np.float64],
     return np.tan(middle - half), np.tan(middle + half)
 
 
+def _ray_columns(array, name: str, what: str) -> NDArray[np.float64]:
+    """A (3, N) array of finite ray origins or directions, N ≥ 0, checked with course.validate."""
+    columns = validate.real_array(array, name, f"a (3, N) array of {what}s, one column per ray")
+    if columns.ndim != 2 or columns.shape[0] != 3:
+        raise ValueError(f"{name} has shape {columns.shape}; give a (3, N) array of {what}s, "
+                         "one column (x, y, z) per ray")
+    if columns.shape[1]:
+        validate.points(columns.T, name, what=f"a {what}")
+    return columns
+
+
+def _ray_directions(directions, name: str = "directions") -> NDArray[np.float64]:
+    """(3, N) unit directions d̂ = d/|d|; a zero direction is refused."""
+    columns = _ray_columns(directions, name, "direction")
+    if not columns.shape[1]:
+        return columns
+    unit = validate.unit_rows(columns.T, name, single=False)
+    return columns if unit is columns.T else np.ascontiguousarray(unit.T)
+
+
+def _checked_spheres(centres, radii) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(S, 3) finite centres (h, k, l) and (S,) radii r > 0, S ≥ 0, as many of each."""
+    centre_rows = validate.real_array(centres, "centres", "an (S, 3) array of centres (h, k, l)")
+    if centre_rows.ndim != 2 or centre_rows.shape[1] != 3:
+        raise ValueError(f"centres has shape {centre_rows.shape}; give an (S, 3) array, one "
+                         "centre (h, k, l) per sphere")
+    radius_values = validate.real_array(radii, "radii", "an (S,) array of radii r")
+    if radius_values.ndim != 1:
+        raise ValueError(f"radii has shape {radius_values.shape}; give an (S,) array, one "
+                         "radius r per sphere")
+    if len(radius_values) != len(centre_rows):
+        raise ValueError(f"centres has {len(centre_rows)} spheres and radii has "
+                         f"{len(radius_values)}; give one radius r per centre (h, k, l)")
+    if len(radius_values):
+        validate.points(centre_rows, "centres", what="a centre (h, k, l)")
+        validate.scalars(radius_values, "radii", positive=True, meaning=" (a radius r > 0)")
+    return centre_rows, radius_values
+
+
+def _checked_scale(scale) -> float:
+    scale_value = validate.scalar(scale, "scale")
+    if scale_value < 1.0:
+        raise ValueError(f"scale must be ≥ 1 (the size of the coordinates involved, at least 1), "
+                         f"got {scale_value:g}")
+    return scale_value
+
+
 def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
                     centres: NDArray[np.float64], radii: NDArray[np.float64],
                     scale: float = 1.0):
@@ -104,7 +152,7 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
     apex : (3,) float
         Where every ray starts (E for primary rays).
     directions : (3, N) float
-        Unit directions d̂ of the rays, one column per ray.
+        Directions d̂ of the rays, one column per ray (any non-zero length: normalised here).
     centres : (S, 3) float
         (h, k, l) of every sphere.
     radii : (S,) float
@@ -121,6 +169,12 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
 
     Examples
     --------
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a zero direction, a radius r ≤ 0 and a
+        scale below 1.
+
     Rays along −z from the origin, over a 6° fan, and two spheres: one straight ahead,
     one far to the side. Only the first is paired, and only with the rays near the middle:
 
@@ -131,6 +185,10 @@ def candidate_pairs(apex: NDArray[np.float64], directions: NDArray[np.float64],
     >>> sorted(set(spheres.tolist())), bool(0 < len(rays) < 101)
     ([0], True)
     """
+    apex = validate.point(apex, "apex", what="the apex (x, y, z)")
+    directions = _ray_directions(directions)
+    centres, radii = _checked_spheres(centres, radii)
+    scale = _checked_scale(scale)
     count = directions.shape[1]
     if count == 0 or len(radii) == 0:
         return np.empty(0, dtype=np.intp), np.empty(0, dtype=np.intp)
@@ -263,7 +321,25 @@ def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
 
     This is the top of a bounding-volume hierarchy, cut off after a few levels: a ray
     that misses a group's bounding sphere misses all its spheres.
+
+    Parameters
+    ----------
+    centres : (S, 3) float
+    radii : (S,) float
+        r > 0 of every sphere.
+    per_cluster : int
+        At most this many spheres per group, ≥ 1.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a radius r ≤ 0 and ``per_cluster`` < 1.
     """
+    centres, radii = _checked_spheres(centres, radii)
+    per_cluster = validate.count(per_cluster, "per_cluster", minimum=1)
+    if not len(radii):
+        nothing = np.empty(0, dtype=np.intp)
+        return SphereClusters(np.empty((0, 3)), np.empty(0), nothing, nothing, nothing.copy())
     groups = [np.arange(len(radii))]
     done = []
     while groups:
@@ -306,7 +382,8 @@ def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64
     Parameters
     ----------
     origins, directions : (3, N) float
-        Origin and unit direction of every ray, one column per ray.
+        Origin and direction of every ray, one column per ray (directions of any
+        non-zero length: normalised here).
     clusters : SphereClusters
     scale : float
         The size of the coordinates involved, at least 1.
@@ -316,7 +393,20 @@ def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64
     rays, spheres : (M,) int
         As :func:`candidate_pairs`: every pair the exact test would report as a hit in
         front of the origin is among them.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape or different numbers of rays, NaN or inf, a zero
+        direction and a scale below 1; TypeError when ``clusters`` is no SphereClusters.
     """
+    origins = _ray_columns(origins, "origins", "ray origin")
+    directions = _ray_directions(directions)
+    if origins.shape[1] != directions.shape[1]:
+        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
+                         f"{directions.shape[1]}; give one origin per direction")
+    validate.instance(clusters, SphereClusters, "clusters", "the SphereClusters of cluster_spheres()")
+    scale = _checked_scale(scale)
     count = directions.shape[1]
     found_rays, found_groups = [np.empty(0, dtype=np.intp)], [np.empty(0, dtype=np.intp)]
     centres, radii = clusters.centres, clusters.radii

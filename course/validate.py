@@ -120,34 +120,78 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     """``value`` as a float array, refusing what is not real numbers.
 
     Strings (also "1.5", which NumPy would read as a number), ``None``, complex numbers
-    (NumPy would drop the imaginary part with only a warning) and ragged nestings are
-    refused with a :class:`ValueError` that says what ``name`` should be.
+    (NumPy would drop the imaginary part with only a warning), ragged nestings, True and
+    False (NumPy would read them as 1 and 0), masked arrays (NumPy would use the hidden
+    values under the mask) and numbers too large for a float (an integer or a Fraction
+    beyond 1.8·10³⁰⁸) are refused with a :class:`ValueError` that says what ``name``
+    should be.
     """
     refusal = f"{name} must be {what}, not {value!r}"
     if value is None or isinstance(value, (str, bytes)):
         raise ValueError(refusal)
+    if _holds(value, (bool, np.bool_)):
+        raise ValueError(f"{refusal}: True and False are not numbers here")
+    if _holds(value, np.ma.MaskedArray):
+        raise ValueError(
+            f"{name} is a masked array; its hidden (masked) values would be used as numbers. "
+            f"Give {what} as a plain array: drop the masked entries (.compressed()) or "
+            "fill them with the values you mean (.filled(value))"
+        )
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):
         raise ValueError(refusal) from None
+    except Exception as error:  # noqa: BLE001 - the caller's object raised while being read
+        raise ValueError(f"{refusal}: reading it as numbers raised "
+                         f"{type(error).__name__}: {error}") from None
     kind = array.dtype.kind
-    if kind in "biuf":
+    if kind in "iuf":
         return array.astype(float, copy=False)
+    if kind == "b":
+        raise ValueError(f"{refusal}: True and False are not numbers here")
     if kind == "c":
         raise ValueError(f"{name} is complex ({value!r}); it must be {what} of real numbers")
     if kind == "O":
         try:
             converted = [_real_number(item) for item in array.ravel()]
+        except OverflowError:
+            raise ValueError(
+                f"{name} holds a number too large for a float (beyond ±1.8·10³⁰⁸); "
+                f"{name} must be {what} within float64's range: scale it down"
+            ) from None
         except (TypeError, ValueError):
             raise ValueError(refusal) from None
         return np.array(converted, dtype=float).reshape(array.shape)
     raise ValueError(refusal)
 
 
+#: How many items of a nested list or tuple :func:`_holds` looks at: enough for any
+#: hand-typed input, and a bound on the time spent on a huge list (NumPy reads it anyway).
+_ITEMS_LOOKED_AT = 1 << 16
+
+
+def _holds(value: Any, kind: type | tuple[type, ...]) -> bool:
+    """True when value is a ``kind``, or a list or tuple with a ``kind`` among its items."""
+    if isinstance(value, kind):
+        return True
+    if not isinstance(value, (list, tuple)):
+        return False
+    waiting, looked_at = [value], 0
+    while waiting and looked_at < _ITEMS_LOOKED_AT:
+        for item in waiting.pop():
+            looked_at += 1
+            if isinstance(item, kind):
+                return True
+            if isinstance(item, (list, tuple)):
+                waiting.append(item)
+    return False
+
+
 def _real_number(item: Any) -> float:
     # float() refuses None, Python's complex and a SymPy number with an imaginary part,
-    # but reads strings and drops the imaginary part of a NumPy complex: refuse those first.
-    if isinstance(item, (str, bytes, np.complexfloating)):
+    # but reads strings and bools and drops the imaginary part of a NumPy complex:
+    # refuse those first.
+    if isinstance(item, (str, bytes, bool, np.bool_, np.complexfloating)):
         raise TypeError(item)
     return float(item)
 
