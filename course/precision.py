@@ -42,6 +42,7 @@ import mpmath
 import numpy as np
 from numpy.typing import DTypeLike, NDArray
 
+from course import validate
 from course.numeric import ray_sphere_roots
 
 __all__ = [
@@ -69,6 +70,18 @@ __all__ = [
 #: Digits of the mpmath reference: far more than the 16 of float64, whose rounding
 #: errors it must resolve even after losing 20 digits to cancellation at 10¹⁰ radii.
 REFERENCE_DIGITS = 50
+
+#: The most rays one batch may hold. The exact reference takes about a millisecond a ray,
+#: so a million rays is a quarter of an hour already; beyond it memory is not the limit,
+#: patience is.
+MAX_RAYS = 1_000_000
+
+#: The digits :func:`exact_roots` accepts: more than float64's 17, so that the reference
+#: resolves float64's rounding, and few enough that one ray stays a fraction of a second.
+REFERENCE_DIGITS_RANGE = (20, 1000)
+
+#: The floating-point types a batch of rays may be in.
+_WORKING_TYPES = (np.dtype(np.float64), np.dtype(np.float32))
 
 
 class RayBatch(NamedTuple):
@@ -166,6 +179,53 @@ class Measurement(NamedTuple):
 
 
 # --------------------------------------------------------------------------------------
+# Input checks
+# --------------------------------------------------------------------------------------
+
+
+def _checked_rays(rays, name: str = "rays") -> RayBatch:
+    """A RayBatch of N ≥ 1 finite rays in one working type, v ≠ 0 and r > 0 on every row."""
+    validate.instance(rays, RayBatch, name, "a RayBatch (see rays_at_distance())")
+    shapes = {"E": 2, "v": 2, "centre": 2, "r": 1}
+    arrays = {}
+    for field, array in zip(RayBatch._fields, rays):
+        label = f"{name}.{field}"
+        what = "an (N,) array of radii" if field == "r" else "an (N, 3) array of points (x, y, z)"
+        checked = validate.real_array(array, label, what)
+        original = np.asarray(array)
+        arrays[field] = original if original.dtype in _WORKING_TYPES else checked
+        if checked.ndim != shapes[field] or (field != "r" and checked.shape[1] != 3):
+            raise ValueError(f"{label} has shape {checked.shape}; it must be {what}, one row per ray")
+        if not np.all(np.isfinite(checked)):
+            raise ValueError(f"{label} contains NaN or inf; every ray needs finite numbers")
+    counts = {field: len(array) for field, array in arrays.items()}
+    if len(set(counts.values())) != 1:
+        listed = ", ".join(f"{field} has {count}" for field, count in counts.items())
+        raise ValueError(f"the arrays of {name} disagree on how many rays there are: {listed}")
+    if counts["r"] == 0:
+        raise ValueError(f"{name} holds no rays; give at least one")
+    types = {array.dtype for array in arrays.values()}
+    if len(types) != 1:
+        raise ValueError(f"the arrays of {name} have different types ({', '.join(sorted(map(str, types)))}); "
+                         f"round them to one with {name}.astype(np.float32) or np.float64")
+    validate.scalars(arrays["r"], f"{name}.r", positive=True, meaning=" (a radius r > 0)")
+    if np.any(np.all(arrays["v"] == 0, axis=1)):
+        row = int(np.flatnonzero(np.all(arrays["v"] == 0, axis=1))[0])
+        raise ValueError(f"{name}.v is the zero vector (row {row}); a ray needs a direction of "
+                         "non-zero length")
+    return RayBatch(**arrays)
+
+
+def _checked_measurements(results, name: str = "results") -> list[Measurement]:
+    if isinstance(results, (str, bytes)) or not isinstance(results, Iterable):
+        raise TypeError(f"{name} must be a list of Measurement (see precision_study()), not {results!r}")
+    checked = list(results)
+    for index, item in enumerate(checked):
+        validate.instance(item, Measurement, f"{name}[{index}]", "a Measurement (see measure())")
+    return checked
+
+
+# --------------------------------------------------------------------------------------
 # Test rays
 # --------------------------------------------------------------------------------------
 
@@ -200,7 +260,23 @@ def rays_at_distance(distance_over_radius: float, count: int, seed: int = 0, *,
     -------
     RayBatch
         float64 inputs; E = (0, 0, 0) for every ray.
+
+    Raises
+    ------
+    ValueError
+        For a distance or radius that is not a finite number > 0, or whose product
+        leaves float64; a count outside 1 … :data:`MAX_RAYS`; a seed that is not a whole
+        number ≥ 0; an impact range that is not two numbers 0 ≤ low ≤ high.
     """
+    distance_over_radius = validate.positive(distance_over_radius, "distance_over_radius",
+                                             " (|centre − E| / r)")
+    count = validate.count(count, "count", minimum=1, maximum=MAX_RAYS)
+    seed = validate.count(seed, "seed", minimum=0)
+    radius = validate.positive(radius, "radius", " (the radius r of every sphere)")
+    impact = _checked_impact(impact)
+    if not np.isfinite(distance_over_radius * radius * (1.0 + impact[1])):
+        raise ValueError(f"distance_over_radius × radius = {distance_over_radius:g} × {radius:g} is "
+                         "beyond float64's range; choose a smaller distance or radius")
     rng = np.random.default_rng(seed)
     towards = _random_unit_vectors(rng, count)
     centre = distance_over_radius * radius * towards
@@ -210,6 +286,17 @@ def rays_at_distance(distance_over_radius: float, count: int, seed: int = 0, *,
     aim = centre + impact_parameter[:, None] * sideways
     v = aim / np.linalg.norm(aim, axis=1)[:, None]
     return RayBatch(np.zeros((count, 3)), v, centre, np.full(count, float(radius)))
+
+
+def _checked_impact(impact) -> tuple[float, float]:
+    pair = validate.real_array(impact, "impact", "a pair (low, high) of impact parameters in radii")
+    if pair.shape != (2,):
+        raise ValueError(f"impact has shape {pair.shape}; give two numbers (low, high), in radii")
+    low, high = (validate.non_negative(value, "impact", " (an impact parameter, in radii)")
+                 for value in pair)
+    if low > high:
+        raise ValueError(f"impact = ({low:g}, {high:g}) runs backwards; give (low, high) with low ≤ high")
+    return low, high
 
 
 # --------------------------------------------------------------------------------------
@@ -223,6 +310,7 @@ def _unit(v: NDArray) -> NDArray:
 
 def slide_coefficients(rays: RayBatch):
     """The lecture's a = v̂·v̂, b = 2 v̂·f, c = f·f − r² (f = E − centre), in the rays' type."""
+    rays = _checked_rays(rays)
     v_hat = _unit(rays.v)
     f = rays.E - rays.centre
     a = np.sum(v_hat * v_hat, axis=1)
@@ -254,6 +342,7 @@ def stable_quadratic(rays: RayBatch) -> Roots:
 
 def ray_tracing_gems(rays: RayBatch) -> Roots:
     """The Ray Tracing Gems ch. 7 form: :func:`course.numeric.ray_sphere_roots` in the rays' type."""
+    rays = _checked_rays(rays)
     f = rays.E - rays.centre
     quarter_discriminant, t1, t2, _ = ray_sphere_roots(f, _unit(rays.v), rays.r)
     return Roots(quarter_discriminant, t1, t2)
@@ -269,7 +358,7 @@ METHODS: dict[str, Callable[[RayBatch], Roots]] = {
 
 def solve(method: str, rays: RayBatch) -> Roots:
     """Run the method called ``method`` (a key of :data:`METHODS`) on the rays."""
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     return METHODS[method](rays)
 
@@ -294,7 +383,16 @@ def exact_roots(rays: RayBatch, digits: int = REFERENCE_DIGITS) -> ExactRoots:
 
     v̂ = v/|v| is normalised exactly, and Δ = (f·v̂)² − (f·f − r²) is computed directly:
     with 50 digits the cancellation that ruins float64 still leaves 30 correct ones.
+
+    Raises
+    ------
+    ValueError
+        For rays that are not a RayBatch of finite rays with r > 0, and for ``digits``
+        outside :data:`REFERENCE_DIGITS_RANGE`.
     """
+    rays = _checked_rays(rays)
+    fewest, most = REFERENCE_DIGITS_RANGE
+    digits = validate.count(digits, "digits", minimum=fewest, maximum=most)
     count = len(rays.r)
     sign = np.empty(count, dtype=np.int8)
     values = np.full((5, count), np.nan)
@@ -319,7 +417,11 @@ def exact_roots(rays: RayBatch, digits: int = REFERENCE_DIGITS) -> ExactRoots:
 
 
 def ulp_error(t: NDArray, high: NDArray[np.float64], low: NDArray[np.float64]) -> NDArray[np.float64]:
-    """|t − t_exact| in ulps of t_exact in t's own type, with t_exact = high + low."""
+    """|t − t_exact| in ulps of t_exact in t's own type, with t_exact = high + low.
+
+    t may hold inf (an overflowed root: infinitely many ulps off); t_exact must be finite.
+    """
+    t, high, low = _checked_ulp_inputs(t, high, low)
     # t and t_exact agree in their leading bits wherever the error is worth measuring,
     # so t − high is exact (Sterbenz) and only the small low part is added in float64.
     error = np.abs((np.asarray(t, dtype=np.float64) - high) - low)
@@ -327,17 +429,56 @@ def ulp_error(t: NDArray, high: NDArray[np.float64], low: NDArray[np.float64]) -
     return error / ulp
 
 
+def _checked_ulp_inputs(t, high, low):
+    roots = validate.real_array(t, "t", "an array of roots")
+    original = np.asarray(t)
+    if original.dtype not in _WORKING_TYPES:
+        original = roots
+    if np.any(np.isnan(roots)):
+        raise ValueError("t contains NaN (a miss); measure the error of roots that exist only")
+    exact = []
+    for name, value in (("high", high), ("low", low)):
+        array = validate.real_array(value, name, "an array of float64 numbers (the exact root's parts)")
+        if array.shape != roots.shape:
+            raise ValueError(f"{name} has shape {array.shape} and t has shape {roots.shape}; "
+                             "give one exact root per root")
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"{name} contains NaN or inf; the exact roots must be finite numbers")
+        exact.append(array)
+    return original, exact[0], exact[1]
+
+
 def radii_off_surface(rays: RayBatch, t: NDArray) -> NDArray[np.float64]:
-    """||P − centre| − r| / r for P = E + t·v̂, P computed in the rays' type, measured exactly."""
+    """||P − centre| − r| / r for P = E + t·v̂, P computed in the rays' type, measured exactly.
+
+    NaN where t is NaN: a miss has no point P.
+    """
+    rays = _checked_rays(rays)
+    values = validate.real_array(t, "t", "an (N,) array of ray parameters")
+    if values.shape != rays.r.shape:
+        raise ValueError(f"t has shape {values.shape}; give one t per ray, shape {rays.r.shape}")
+    t = np.asarray(t, dtype=rays.dtype)
     P = rays.E + t[:, None] * _unit(rays.v)
     return points_off_surface(P, rays.centre, rays.r)
 
 
 def points_off_surface(P: NDArray, centre: NDArray, r: NDArray) -> NDArray[np.float64]:
-    """||P − centre| − r| / r for given points P, row by row, measured exactly (mpmath)."""
-    count = len(P)
-    centre = np.broadcast_to(np.asarray(centre, dtype=np.float64), (count, 3))
-    r = np.broadcast_to(np.asarray(r, dtype=np.float64), (count,))
+    """||P − centre| − r| / r for given points P, row by row, measured exactly (mpmath).
+
+    P is (N, 3) or one point (3,), and may hold NaN rows (no point: NaN out); centre is
+    one (3,) or (N, 3), r one number or (N,), r > 0.
+    """
+    points = validate.real_array(P, "P", "a point (x, y, z) or an (N, 3) array")
+    points = points.reshape(1, 3) if points.shape == (3,) else points
+    if points.ndim != 2 or points.shape[1] != 3 or not len(points):
+        raise ValueError(f"P has shape {np.shape(P)}; give a point (x, y, z) or an (N, 3) array")
+    centres = validate.points(centre, "centre", what="the centre (h, k, l)")
+    radii = validate.scalars(r, "r", positive=True, meaning=" (a radius r > 0)")
+    count = len(points)
+    validate.common_count(P=validate.Rows(points, np.shape(P) == (3,)), centre=centres, r=radii)
+    P = points
+    centre = centres.broadcast(count)
+    r = radii.broadcast(count)
     off = np.empty(count)
     with mpmath.workdps(REFERENCE_DIGITS):
         for row, (point, centre, r) in enumerate(zip(_as_mpf_rows(P), _as_mpf_rows(centre), r)):
@@ -363,7 +504,16 @@ def measure(method: str, rays: RayBatch, exact: ExactRoots, distance_over_radius
         In the type to measure (``rays.astype(np.float32)`` for float32).
     exact : ExactRoots
         ``exact_roots(rays)`` of the same rays in the same type.
+    distance_over_radius : float
+        The distance the rays were made for, kept in the result (NaN: not given).
     """
+    rays = _checked_rays(rays)
+    validate.instance(exact, ExactRoots, "exact", "the ExactRoots of exact_roots(rays)")
+    if any(len(array) != len(rays.r) for array in exact):
+        raise ValueError(f"exact holds {len(exact.sign)} rays and rays holds {len(rays.r)}; "
+                         "give exact_roots(rays) of the same rays")
+    if not (isinstance(distance_over_radius, float) and np.isnan(distance_over_radius)):
+        distance_over_radius = validate.positive(distance_over_radius, "distance_over_radius")
     roots = solve(method, rays)
     with np.errstate(invalid="ignore"):
         reported_hit = roots.discriminant >= 0
@@ -372,7 +522,7 @@ def measure(method: str, rays: RayBatch, exact: ExactRoots, distance_over_radius
     ulps = np.maximum(ulp_error(roots.t1[both], exact.t1_high[both], exact.t1_low[both]),
                       ulp_error(roots.t2[both], exact.t2_high[both], exact.t2_low[both]))
     subset = RayBatch(*(array[both] for array in rays))
-    radii = radii_off_surface(subset, roots.t1[both])
+    radii = radii_off_surface(subset, roots.t1[both]) if np.any(both) else np.empty(0)
     return Measurement(
         method=method,
         dtype=str(rays.dtype),
@@ -397,6 +547,20 @@ def precision_study(distances: Iterable[float], count: int = 200, seed: int = 0,
     distance); only their rounding to the type differs, and each type gets its own exact
     reference.
     """
+    count = validate.count(count, "count", minimum=1, maximum=MAX_RAYS)
+    seed = validate.count(seed, "seed", minimum=0)
+    impact = _checked_impact(impact)
+    if isinstance(distances, (str, bytes)) or not isinstance(distances, Iterable):
+        raise TypeError(f"distances must be a list of distances/radius, not {distances!r}")
+    distances = [validate.positive(distance, f"distances[{index}]", " (a distance/radius)")
+                 for index, distance in enumerate(distances)]
+    if isinstance(methods, str) or not isinstance(methods, Iterable):
+        raise TypeError(f"methods must be a list of names from {', '.join(METHODS)}, not {methods!r}")
+    methods = list(methods)
+    for method in methods:
+        if not isinstance(method, str) or method not in METHODS:
+            raise ValueError(f"methods: each must be one of {', '.join(METHODS)}, not {method!r}")
+    dtypes = _checked_dtypes(dtypes)
     results = []
     for index, distance in enumerate(distances):
         rays = rays_at_distance(distance, count, seed + index, impact=impact)
@@ -408,8 +572,24 @@ def precision_study(distances: Iterable[float], count: int = 200, seed: int = 0,
     return results
 
 
+def _checked_dtypes(dtypes) -> list[np.dtype]:
+    if isinstance(dtypes, str) or not isinstance(dtypes, Iterable):
+        dtypes = [dtypes]
+    checked = []
+    for dtype in dtypes:
+        try:
+            working = np.dtype(dtype)
+        except TypeError:
+            working = None
+        if working not in _WORKING_TYPES:
+            raise ValueError(f"dtypes: each must be np.float64 or np.float32, not {dtype!r}")
+        checked.append(working)
+    return checked
+
+
 def format_table(results: Iterable[Measurement]) -> str:
     """The measurements as a text table, two significant digits."""
+    results = _checked_measurements(results)
     lines = [f"{'dist/r':>7} {'type':>7}  {'method':<17}{'worst ulp':>10}{'median':>9}"
              f"{'radii off':>10}{'false misses':>14}{'false hits':>11}"]
     for m in results:
@@ -426,6 +606,18 @@ def plot_study(results: Sequence[Measurement], figsize: tuple[float, float] = (1
     wide and pale under the stable quadratic, so that both show where they coincide. The
     legend runs under the three panels. Returns the matplotlib figure.
     """
+    results = _checked_measurements(results)
+    size = validate.real_array(figsize, "figsize", "a pair (width, height) in inches")
+    if size.shape != (2,):
+        raise ValueError(f"figsize has shape {size.shape}; give (width, height) in inches")
+    width, height = (validate.positive(value, "figsize", " (width and height in inches)")
+                     for value in size)
+    dots = validate.positive(dpi, "dpi", " (dots per inch)")
+    if width * dots * height * dots > validate.MAX_IMAGE_PIXELS:
+        raise ValueError(f"figsize × dpi = {width * dots:.0f} × {height * dots:.0f} pixels is larger "
+                         f"than the limit of {validate.MAX_IMAGE_PIXELS:,} pixels; draw it smaller")
+    figsize, dpi = (width, height), dots
+
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
