@@ -143,6 +143,19 @@ class SliderSpec:
     step: float
     value: float
 
+    def __post_init__(self) -> None:
+        validate.instance(self.name, str, "name", "the slider's name in the read-out (a string)")
+        validate.instance(self.description, str, "description", "the slider's label (a string)")
+        for field in ("minimum", "maximum", "step", "value"):
+            number = validate.finite(getattr(self, field), f"{self.name}: {field}")
+            object.__setattr__(self, field, number)  # frozen: set once, here
+        if not self.minimum < self.maximum:
+            raise ValueError(f"{self.name}: the slider's minimum ({self.minimum:g}) must be below its "
+                             f"maximum ({self.maximum:g})")
+        if not 0 < self.step <= self.maximum - self.minimum:
+            raise ValueError(f"{self.name}: step must be positive and at most maximum − minimum "
+                             f"({self.maximum - self.minimum:g}), got {self.step:g}")
+
 
 def _check_starts(specs: list[SliderSpec]) -> None:
     """Refuse a start value outside its slider, as :meth:`Explorer.set` does (a slider clips)."""

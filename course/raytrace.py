@@ -60,6 +60,7 @@ __all__ = [
     "render",
     "subpixel_positions",
     "MAX_SAMPLES",
+    "MAX_SCENE_SPHERES",
 ]
 
 Colour = tuple[float, float, float]
@@ -201,6 +202,12 @@ def lecture_scene() -> Scene:
     )
 
 
+#: The most spheres :func:`many_spheres_scene` makes. Each Sphere is a Python object of about
+#: half a kilobyte (50 MB for the limit) and takes seconds per hundred thousand to make and
+#: to pack for the tracer; far beyond it the scene no longer fits in a laptop's memory.
+MAX_SCENE_SPHERES = 100_000
+
+
 def many_spheres_scene(count: int, seed: int = 0) -> Scene:
     """The lecture's camera, light and ground, with ``count`` random spheres of radius 0.6/√count.
 
@@ -215,6 +222,11 @@ def many_spheres_scene(count: int, seed: int = 0) -> Scene:
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count is the number of spheres: a whole number ≥ 1, got {count!r}")
+    if count > MAX_SCENE_SPHERES:
+        raise ValueError(f"count = {count:,} spheres is more than the limit of {MAX_SCENE_SPHERES:,}: "
+                         "each sphere is a Python object of about half a kilobyte, and far beyond "
+                         "the limit the scene would not fit in a laptop's memory")
+    seed = validate.count(seed, "seed", minimum=0)
     rng = np.random.default_rng(seed)
     r = 0.6 / np.sqrt(count)
     x = rng.uniform(-3.0, 3.0, count)

@@ -67,11 +67,13 @@ camera = sp.Matrix([x_c, y_c, z_c])
 
 def plane_equation(X: sp.Matrix) -> sp.Expr:
     """A·x + B·y + C·z + D evaluated at the point X: zero exactly when X is on the plane."""
+    X = _vector(X, "X", length=3)
     return A * X[0] + B * X[1] + C * X[2] + D
 
 
 def norm(vector: sp.Matrix) -> sp.Expr:
     """√(v·v), the length of a SymPy column vector."""
+    vector = _vector(vector, "vector")
     return sp.sqrt(vector.dot(vector))
 
 
@@ -79,7 +81,35 @@ def is_zero(expression: sp.Expr | sp.Matrix) -> bool:
     """True when SymPy proves the expression (or every entry of a matrix) is exactly 0."""
     if isinstance(expression, sp.MatrixBase):
         return all(is_zero(entry) for entry in expression)
-    return sp.simplify(expression) == 0
+    return sp.simplify(_expression(expression, "expression")) == 0
+
+
+def _expression(value, name: str) -> sp.Expr:
+    """value as a SymPy expression; None, strings and what SymPy cannot read are refused."""
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{name} must be a SymPy expression or matrix, not {value!r}")
+    try:
+        return sp.sympify(value, strict=True)
+    except (sp.SympifyError, TypeError, ValueError):
+        raise TypeError(f"{name} must be a SymPy expression or matrix, not {value!r}") from None
+
+
+def _vector(value, name: str, length: int | None = None) -> sp.Matrix:
+    """value as a SymPy column vector (a Matrix with one column or one row, or a list)."""
+    if isinstance(value, sp.MatrixBase):
+        matrix = sp.Matrix(value)
+    elif isinstance(value, (list, tuple)):
+        matrix = sp.Matrix([_expression(entry, f"{name}[{index}]") for index, entry in enumerate(value)])
+    else:
+        raise TypeError(f"{name} must be a vector: a SymPy Matrix of one column, or a list, "
+                        f"not {value!r}")
+    rows, columns = matrix.shape
+    if min(rows, columns) != 1 or max(rows, columns) == 0:
+        raise ValueError(f"{name} has shape {matrix.shape}; a vector has one column (or one row)")
+    wanted = "" if length is None else f" of {length} entries (x, y, z)"
+    if length is not None and len(matrix) != length:
+        raise ValueError(f"{name} has {len(matrix)} entries; it must be a vector{wanted}")
+    return matrix.reshape(len(matrix), 1)
 
 
 # --------------------------------------------------------------------------------------
@@ -421,7 +451,6 @@ def _unit_partial(X: sp.Matrix, symbol: sp.Symbol) -> tuple[sp.Matrix, sp.Expr]:
     return (derivative / length).applyfunc(sp.simplify), length
 
 
-@lru_cache(maxsize=None)
 def spherical_basis(polar: sp.Symbol = theta, azimuth: sp.Symbol = phi) -> SphericalBasis:
     """Derive (û_r, û_θ, û_φ) and prove them orthonormal and right-handed.
 
@@ -436,6 +465,17 @@ def spherical_basis(polar: sp.Symbol = theta, azimuth: sp.Symbol = phi) -> Spher
     --------
     numeric.spherical_basis, figures.sphere_basis; notebook 04
     """
+    for name, angle in (("polar", polar), ("azimuth", azimuth)):
+        if not isinstance(angle, sp.Symbol):
+            raise TypeError(f"{name} must be a SymPy Symbol (theta or phi), not {angle!r}")
+    if polar == azimuth:
+        raise ValueError(f"polar and azimuth are both {polar}; the polar angle and the azimuth "
+                         "must be two different symbols (θ and φ)")
+    return _spherical_basis(polar, azimuth)
+
+
+@lru_cache(maxsize=None)
+def _spherical_basis(polar: sp.Symbol, azimuth: sp.Symbol) -> SphericalBasis:
     radius = sp.Symbol("rho", positive=True)
     X = sp.Matrix([h, k, l_centre]) + radius * sp.Matrix(
         [sp.sin(polar) * sp.cos(azimuth), sp.sin(polar) * sp.sin(azimuth), sp.cos(polar)])

@@ -106,16 +106,24 @@ class CourseFigure(pv.Plotter):
         The ``scale`` it was made with.
     """
 
+    def __new__(cls, scale: float, view_direction: ArrayLike | None = None):
+        # Checked before the plotter exists, so that bad input leaves no half-made plotter
+        # behind (its finaliser would complain about the missing window).
+        validate.positive(scale, "scale", " (the size of the figure's scene)")
+        if view_direction is not None:
+            validate.direction(view_direction, "view_direction")
+        return super().__new__(cls)
+
     def __init__(self, scale: float, view_direction: ArrayLike | None = None):
         super().__init__(off_screen=True, window_size=list(STYLE.window_size))
         self.set_background(PALETTE.background)
         # MSAA smooths lines and edges without the warning that FXAA/SSAA print on EGL.
         self.enable_anti_aliasing("msaa")
-        self.scene_scale = float(scale)
+        self.scene_scale = validate.positive(scale, "scale", " (the size of the figure's scene)")
         self.items: dict[str, SceneItem] = {}
         self._labels: list[Label] = []
-        self._view_direction = unit_vector(view_direction if view_direction is not None
-                                     else STYLE.view_direction)
+        self._view_direction = validate.direction(view_direction if view_direction is not None
+                                                  else STYLE.view_direction, "view_direction")
         self._up: NDArray[np.float64] | None = None
         self._framed_state: tuple[int, int] | None = None
 
@@ -125,8 +133,8 @@ class CourseFigure(pv.Plotter):
         ``up`` is the world direction that points up in the picture (default +z, or
         +y when looking along z). Takes effect at the next :meth:`frame`.
         """
-        self._view_direction = unit_vector(direction)
-        self._up = None if up is None else unit_vector(up)
+        self._view_direction = validate.direction(direction, "direction")
+        self._up = None if up is None else validate.direction(up, "up")
         self._framed_state = None
 
     def __repr__(self) -> str:
@@ -591,7 +599,8 @@ def add_point(figure: CourseFigure, X: ArrayLike, label: str | None = None,
         (overrides ``side``).
     """
     position = one_point(X, name or label or "X")
-    glyph_radius = figure.point_radius if radius is None else radius
+    glyph_radius = (figure.point_radius if radius is None
+                    else validate.positive(radius, "radius", " (of the point's glyph)"))
     glyph = pv.Sphere(radius=glyph_radius, center=position, theta_resolution=24,
                       phi_resolution=16)
     colour = color or PALETTE[role]
@@ -665,6 +674,9 @@ def add_segment(figure: CourseFigure, A: ArrayLike, B: ArrayLike, label: str | N
     """
     label_at = validate.fraction(label_at, "label_at")  # a fraction of the segment AB
     label_gap = validate.non_negative(label_gap, "label_gap", " (a distance)")
+    validate.instance(dashed, (bool, np.bool_), "dashed", "True or False")
+    if line_width is not None:
+        line_width = validate.positive(line_width, "line_width", " (in pixels)")
     start = one_point(A, "A")
     end = one_point(B, "B")
     if dashed:
@@ -695,6 +707,9 @@ def add_ray(figure: CourseFigure, origin: ArrayLike, direction: ArrayLike, lengt
     start = one_point(origin, "origin")
     unit = one_direction(direction, "direction")
     ray_length = validate.positive(length, "length", " (of the ray)")
+    validate.instance(head, (bool, np.bool_), "head", "True or False")
+    if line_width is not None:
+        line_width = validate.positive(line_width, "line_width", " (in pixels)")
     end = start + ray_length * unit
     colour = color or PALETTE[role]
     line = pv.Line(start, end)
@@ -800,6 +815,7 @@ def add_camera(figure: CourseFigure, camera: ArrayLike, screen_plane: numeric.Pl
     screen = numeric.as_plane(screen_plane, "screen")
     position = one_point(camera, "camera")
     numeric.camera_height(position, screen)
+    validate.instance(frustum, (bool, np.bool_), "frustum", "True or False")
     target_points = None if targets is None else many_points(targets, "targets")
     if screen_size is None:
         corners = screen_rectangle(position, screen, target_points, figure.scene_scale)

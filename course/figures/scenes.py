@@ -476,6 +476,7 @@ def sphere_basis(centre: ArrayLike, r: float, theta: float, phi: float,
     numeric.tangent_plane; notebook 04
     """
     centre_point, radius = validate.sphere(centre, r)
+    validate.instance(show_angles, (bool, np.bool_), "show_angles", "True or False")
     theta_value = _angle(theta, "θ")
     phi_value = _angle(phi, "φ")
     point = numeric.spherical_point(centre_point, radius, theta_value, phi_value)
