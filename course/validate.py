@@ -126,7 +126,7 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     beyond 1.8·10³⁰⁸) are refused with a :class:`ValueError` that says what ``name``
     should be.
     """
-    refusal = f"{name} must be {what}, not {value!r}"
+    refusal = f"{name} must be {what}, not {_brief(value)}"
     if value is None or isinstance(value, (str, bytes)):
         raise ValueError(refusal)
     if _holds(value, (bool, np.bool_)):
@@ -150,7 +150,7 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     if kind == "b":
         raise ValueError(f"{refusal}: True and False are not numbers here")
     if kind == "c":
-        raise ValueError(f"{name} is complex ({value!r}); it must be {what} of real numbers")
+        raise ValueError(f"{name} is complex ({_brief(value)}); it must be {what} of real numbers")
     if kind == "O":
         try:
             converted = [_real_number(item) for item in array.ravel()]
@@ -185,6 +185,19 @@ def _holds(value: Any, kind: type | tuple[type, ...]) -> bool:
             if isinstance(item, (list, tuple)):
                 waiting.append(item)
     return False
+
+
+#: The longest repr of a value that a message quotes; beyond it the repr is cut with "…".
+_BRIEF_LENGTH = 80
+
+
+def _brief(value: Any) -> str:
+    """repr(value) on one line, at most :data:`_BRIEF_LENGTH` characters (messages are one line)."""
+    try:
+        text = " ".join(repr(value).split())
+    except Exception:  # noqa: BLE001 - a hostile __repr__ must not replace the refusal
+        text = f"<{type(value).__name__} object>"
+    return text if len(text) <= _BRIEF_LENGTH else text[:_BRIEF_LENGTH - 1] + "…"
 
 
 def _real_number(item: Any) -> float:
@@ -459,7 +472,7 @@ def scalar(value: Any, name: str, *, positive: bool = False, non_negative: bool 
     2.0
     """
     if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a number, not {value!r}")
+        raise ValueError(f"{name} must be a number, not {value!r}: True and False are not numbers here")
     array = real_array(value, name, "a number")
     if array.ndim != 0:
         raise ValueError(f"{name} must be one number, not an array of shape {array.shape}")
@@ -511,7 +524,7 @@ def colour(value: Any, name: str) -> NDArray[np.float64]:
 def count(value: Any, name: str, *, minimum: int = 0, maximum: int | None = None) -> int:
     """A whole number between ``minimum`` and ``maximum`` (bools refused)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise ValueError(f"{name} must be a whole number, got {value!r}")
+        raise ValueError(f"{name} must be a whole number, got {_brief(value)}")
     number = int(value)
     if number < minimum or (maximum is not None and number > maximum):
         limit = f"between {minimum} and {maximum}" if maximum is not None else f"≥ {minimum}"
@@ -534,7 +547,7 @@ def image_size(width: Any, height: Any, max_pixels: int = MAX_IMAGE_PIXELS) -> t
     for name, value in (("width", width), ("height", height)):
         if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer))
                 or value < 1):
-            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {value!r}")
+            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {_brief(value)}")
     pixels = int(width) * int(height)
     if pixels > max_pixels:
         raise ValueError(
@@ -547,7 +560,7 @@ def image_size(width: Any, height: Any, max_pixels: int = MAX_IMAGE_PIXELS) -> t
 def instance(value: Any, kind: type | tuple[type, ...], name: str, what: str) -> Any:
     """``value`` itself when it is a ``kind``; else a :class:`TypeError` naming ``name``."""
     if not isinstance(value, kind):
-        raise TypeError(f"{name} must be {what}, not {value!r}")
+        raise TypeError(f"{name} must be {what}, not {_brief(value)}")
     return value
 
 
