@@ -161,6 +161,7 @@ def key_scene_for(notebook_path: Path, metadata: dict | None = None) -> str | No
     >>> key_scene_for(Path("00_welcome.ipynb"), {"course": {"key_scene": "sphere_basis"}})
     'sphere_basis'
     """
+    notebook_path = Path(notebook_path)  # a str names a notebook as well as a Path
     named = ((metadata or {}).get("course") or {}).get("key_scene")
     if named is not None:
         if named not in SCENES:
