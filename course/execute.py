@@ -19,8 +19,9 @@ from pathlib import Path
 import nbformat
 
 from course._display import select_offscreen_window
+from course.atomic import write_notebook
 
-__all__ = ["clean_metadata", "execute_notebook"]
+__all__ = ["clean_metadata", "execute_notebook", "run_notebook"]
 
 # The same environment as the test run (conftest.py): EGL on headless Linux. The
 # kernel inherits it, so it must be set before the kernel starts.
@@ -41,10 +42,40 @@ def clean_metadata(notebook: nbformat.NotebookNode) -> None:
     }
 
 
+def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
+                 timeout: int = 600) -> float:
+    """Run every cell of ``notebook`` in a fresh kernel whose working folder is ``folder``.
+
+    The outputs are stored in ``notebook`` itself, in memory: nothing is written, so that
+    the caller writes the notebook once, whole, with its outputs (an interrupted run
+    leaves the file on disk as it was).
+
+    Returns
+    -------
+    float
+        The seconds the run took, kernel start included.
+    """
+    from nbclient import NotebookClient
+
+    client = NotebookClient(
+        notebook,
+        timeout=timeout,
+        kernel_name="python3",
+        record_timing=False,
+        resources={"metadata": {"path": str(Path(folder).resolve())}},
+    )
+    start = time.perf_counter()
+    client.execute()
+    elapsed = time.perf_counter() - start
+    clean_metadata(notebook)
+    return elapsed
+
+
 def execute_notebook(path: Path | str, timeout: int = 600) -> float:
     """Run every cell of the notebook at ``path`` in a fresh kernel and store the outputs.
 
-    The kernel's working folder is the notebook's own folder, wherever it is.
+    The kernel's working folder is the notebook's own folder, wherever it is. The file
+    is replaced atomically, after the run: an interrupted run leaves it as it was.
 
     Parameters
     ----------
@@ -58,22 +89,10 @@ def execute_notebook(path: Path | str, timeout: int = 600) -> float:
     float
         The seconds the run took, kernel start included.
     """
-    from nbclient import NotebookClient
-
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no notebook at {path}")
     notebook = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        notebook,
-        timeout=timeout,
-        kernel_name="python3",
-        record_timing=False,
-        resources={"metadata": {"path": str(path.resolve().parent)}},
-    )
-    start = time.perf_counter()
-    client.execute()
-    elapsed = time.perf_counter() - start
-    clean_metadata(notebook)
-    nbformat.write(notebook, path)
+    elapsed = run_notebook(notebook, path.parent, timeout)
+    write_notebook(path, notebook)
     return elapsed
