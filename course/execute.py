@@ -13,6 +13,7 @@ the cells' sources, and so any answer typed into them, are written back as they 
 from __future__ import annotations
 
 import os
+import subprocess
 import time
 from pathlib import Path
 
@@ -65,7 +66,9 @@ def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
         resources={"metadata": {"path": str(Path(folder).resolve())}},
     )
     start = time.perf_counter()
-    client.execute()
+    # The kernel's own log lines (e.g. "running over TCP without encryption") are not the
+    # notebook's outputs, which reach the notebook through the kernel's messages anyway.
+    client.execute(stderr=subprocess.DEVNULL)
     elapsed = time.perf_counter() - start
     clean_metadata(notebook)
     return elapsed
