@@ -43,6 +43,40 @@ def clean_metadata(notebook: nbformat.NotebookNode) -> None:
     }
 
 
+def _client_class():
+    """nbclient's NotebookClient that remembers a Ctrl-C (SIGINT) during the run.
+
+    nbclient answers SIGINT by shutting the kernel down, after which the run ends with a
+    "kernel died" error; this client records that the signal came, so that the run can
+    end with KeyboardInterrupt, which a command reports in one line.
+    """
+    import asyncio
+    import atexit
+    import signal
+
+    from nbclient import NotebookClient
+
+    class InterruptibleClient(NotebookClient):
+        interrupted = False
+
+        async def async_start_new_kernel(self, **kwargs) -> None:
+            # nbclient has just put its own SIGINT handler in place: take it over, so that
+            # a Ctrl-C while the kernel starts is remembered too.
+            try:
+                asyncio.get_running_loop().add_signal_handler(signal.SIGINT, self._interrupt)
+            except (NotImplementedError, RuntimeError):
+                pass  # Windows, or not the main thread: Ctrl-C raises KeyboardInterrupt itself
+            await super().async_start_new_kernel(**kwargs)
+
+        def _interrupt(self) -> None:
+            # What nbclient's own handler does (shut the kernel down, once), and remember it.
+            self.interrupted = True
+            self._async_cleanup_kernel_future = asyncio.ensure_future(self._async_cleanup_kernel())
+            atexit.unregister(self._cleanup_kernel)
+
+    return InterruptibleClient
+
+
 def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
                  timeout: int = 600) -> float:
     """Run every cell of ``notebook`` in a fresh kernel whose working folder is ``folder``.
@@ -56,9 +90,7 @@ def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
     float
         The seconds the run took, kernel start included.
     """
-    from nbclient import NotebookClient
-
-    client = NotebookClient(
+    client = _client_class()(
         notebook,
         timeout=timeout,
         kernel_name="python3",
@@ -68,7 +100,13 @@ def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
     start = time.perf_counter()
     # The kernel's own log lines (e.g. "running over TCP without encryption") are not the
     # notebook's outputs, which reach the notebook through the kernel's messages anyway.
-    client.execute(stderr=subprocess.DEVNULL)
+    try:
+        client.execute(stderr=subprocess.DEVNULL)
+    except BaseException:
+        if client.interrupted:
+            # Ctrl-C: whatever the stopped kernel made the client raise, it was an interruption.
+            raise KeyboardInterrupt from None
+        raise
     elapsed = time.perf_counter() - start
     clean_metadata(notebook)
     return elapsed
