@@ -464,3 +464,15 @@ def test_slider_spec_keeps_a_good_range_as_floats():
 
     spec = interactive.SliderSpec("x", "x (°)", 0, 2, 1, 1)
     assert (spec.minimum, spec.maximum, spec.step, spec.value) == (0.0, 2.0, 1.0, 1.0)
+
+
+# --------------------------------------------------------------------------------------
+# 9. The pipeline APIs
+# --------------------------------------------------------------------------------------
+
+
+def test_key_scene_for_takes_a_notebook_name_as_a_string():
+    from course import export
+
+    assert export.key_scene_for("03_perspective_projection.ipynb") == "perspective"
+    assert export.key_scene_for("00_welcome.ipynb") is None
