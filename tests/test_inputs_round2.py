@@ -476,3 +476,79 @@ def test_key_scene_for_takes_a_notebook_name_as_a_string():
 
     assert export.key_scene_for("03_perspective_projection.ipynb") == "perspective"
     assert export.key_scene_for("00_welcome.ipynb") is None
+
+
+def test_build_is_given_one_name_as_a_string(tmp_path):
+    import nbformat
+    from nbformat.v4 import new_code_cell, new_notebook
+
+    from course import exercises
+
+    folders = {"source_dir": tmp_path / "source", "solutions_dir": tmp_path / "solutions",
+               "student_dir": tmp_path / "student"}
+    folders["source_dir"].mkdir()
+    for name in ("01_point_onto_plane", "02_segment_onto_plane"):
+        nbformat.write(new_notebook(cells=[new_code_cell("a = 19 / 3  ### SOLUTION")]),
+                       folders["source_dir"] / f"{name}.ipynb")
+    written = exercises.build("01_point_onto_plane", execute=False, **folders)
+    assert sorted(path.parent.name for path in written) == ["solutions", "student"]
+    assert {path.name for path in written} == {"01_point_onto_plane.ipynb"}
+
+
+# --------------------------------------------------------------------------------------
+# 10. The checks: masked and boolean answers and data, and the student's hostile objects
+# --------------------------------------------------------------------------------------
+
+
+class LengthRaises(list):
+    """A student's list whose len() raises."""
+
+    def __len__(self):
+        raise RuntimeError("no length today")
+
+
+def test_a_masked_answer_is_wrong_not_read_through_its_mask():
+    from course import checks
+
+    # The hidden value 3 is the right distance from (1, 2, 3) to z = 0: it must not count.
+    feedback = checks.distance_to_plane(np.ma.masked_array([3.0], mask=[True]), (1, 2, 3), (0, 0, 1, 0))
+    assert feedback.status == "wrong" and "masked" in feedback.message
+    foot = checks.foot_of_perpendicular(np.ma.masked_array([1.0, 2.0, 0.0], mask=[0, 0, 1]),
+                                        (1, 2, 3), (0, 0, 1, 0))
+    assert foot.status == "wrong" and "masked" in foot.message
+    assert checks.distance_to_plane(3.0, (1, 2, 3), (0, 0, 1, 0)).status == "correct"
+
+
+@pytest.mark.parametrize("given", [
+    pytest.param(dict(P=np.ma.masked_array([1.0, 2.0, 3.0], mask=[0, 0, 1])), id="masked-P"),
+    pytest.param(dict(P=np.array([True, False, True])), id="bool-P"),
+    pytest.param(dict(plane=(0, 0, True, 0)), id="bool-plane"),
+    pytest.param(dict(P=[10**400, 0, 0]), id="huge-P"),
+])
+def test_given_data_that_no_exercise_has_is_refused(given):
+    from course import checks
+
+    data = {"P": (1, 2, 3), "plane": (0, 0, 1, 0)} | given
+    feedback = checks.distance_to_plane(3.0, data["P"], data["plane"])
+    assert feedback.status == "wrong" and "given data cannot be used" in feedback.message
+
+
+def test_a_boolean_radius_is_no_radius():
+    from course import checks
+
+    # E = (0, 0, −5) towards +z at the unit sphere: t = 4 would be right for r = 1 = True.
+    feedback = checks.visible_distance(4.0, (0, 0, -5), (0, 0, 1), (0, 0, 0), True)
+    assert feedback.status == "wrong" and "r" in feedback.message and "True" in feedback.message
+
+
+def test_a_hostile_answer_is_the_students_error_not_the_checks():
+    from course import checks
+
+    as_function = checks.project_point_function(LengthRaises([1.0, 2.0, 0.0]))
+    assert as_function.status == "wrong" and "internal error" not in as_function.message
+    assert "LengthRaises" in as_function.message
+    as_point = checks.foot_of_perpendicular(LengthRaises([1.0, 2.0, 0.0]), (1, 2, 3), (0, 0, 1, 0))
+    assert as_point.status == "wrong" and "internal error" not in as_point.message
+    assert "RuntimeError" in as_point.message
+    returned = checks.project_point_function(lambda P, plane: LengthRaises([1.0, 2.0, 0.0]))
+    assert returned.status == "wrong" and "internal error" not in returned.message

@@ -26,6 +26,7 @@ import math
 import numbers
 import os
 import sys
+import sysconfig
 import threading
 import time
 import traceback
@@ -38,7 +39,7 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from course import numeric
+from course import numeric, validate
 from course import symbolic as sym
 
 __all__ = ["Feedback", "TIME_LIMIT", "RELATIVE", "CLOSE", "NOT_ANSWERED", "NOT_WRITTEN", "Case"]
@@ -141,18 +142,12 @@ def _check_given(name: str, value: Any) -> None:
     try:
         if name in _PLANE_NAMES:
             numeric.as_plane(value, name)
-        elif name in _POINT_NAMES or name in _DIRECTION_NAMES:
-            coordinates = np.asarray(value, dtype=float)
-            if coordinates.shape != (3,):
-                raise ValueError(f"{name} has shape {coordinates.shape}; it needs 3 coordinates (x, y, z)")
-            if not np.all(np.isfinite(coordinates)):
-                raise ValueError(f"{name} contains a number that is not finite")
-            if name in _DIRECTION_NAMES and not np.any(coordinates):
-                raise ValueError(f"the direction {name} is the zero vector")
+        elif name in _POINT_NAMES:
+            validate.point(value, name)
+        elif name in _DIRECTION_NAMES:
+            validate.direction(value, name)
         elif name in ("l", "r", "theta", "phi"):
-            number = float(value)
-            if not math.isfinite(number):
-                raise ValueError(f"{name} is not a finite number")
+            number = validate.scalar(value, name)
             if name == "r" and number <= 0:
                 raise ValueError("the radius r must be positive")
             if name == "l" and number < 0:
@@ -172,6 +167,23 @@ def _raised_by_numeric(problem: BaseException) -> bool:
     package = Path(numeric.__file__).resolve().parent
     innermost = Path(frames[-1].filename).resolve()
     return innermost.parent == package and innermost.name != Path(__file__).name
+
+
+def _raised_by_the_answer(problem: BaseException) -> bool:
+    """True when the innermost Python code that raised is no part of the workbook or of a
+    library: a method of the student's own object (a __len__, __float__, ... that raises)."""
+    frames = traceback.extract_tb(problem.__traceback__)
+    if not frames:
+        return False
+    innermost = Path(frames[-1].filename)
+    if not innermost.is_absolute() or not innermost.exists():
+        return True  # a notebook cell (<ipython-input-…>) or code typed at a prompt
+    package = Path(numeric.__file__).resolve().parent
+    libraries = {Path(path).resolve() for path in (sysconfig.get_paths()["stdlib"],
+                                                   sysconfig.get_paths()["purelib"],
+                                                   sysconfig.get_paths()["platlib"])}
+    resolved = innermost.resolve()
+    return not any(resolved.is_relative_to(folder) for folder in (package, *libraries))
 
 
 def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
@@ -202,6 +214,9 @@ def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
         except Exception as problem:
             if _raised_by_numeric(problem):
                 return _given_data_problem(problem)
+            if _raised_by_the_answer(problem):
+                return _wrong(f"your answer raised {type(problem).__name__}: {problem} when the "
+                              "check read it; give plain numbers (or your function itself)")
             return Feedback("error", f"internal error in the check checks.{check.__name__}: "
                                      f"{type(problem).__name__}: {problem}. This is a bug in the "
                                      "workbook, not in your answer; please tell your lecturer.")
@@ -231,9 +246,15 @@ def _describe(value: Any) -> str:
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape}"
     if isinstance(value, (list, tuple)):
-        return f"a {type(value).__name__} of {len(value)} items"
+        try:
+            return f"a {type(value).__name__} of {len(value)} items"
+        except Exception as problem:  # noqa: BLE001 - the student's own len() raised
+            return f"a {type(value).__name__} whose len() raised {type(problem).__name__}"
     return f"a {type(value).__name__}"
 
+
+_MASKED = ("{what} is a masked array: the values hidden under its mask are no answer; "
+           "give plain numbers (np.ma.filled or a list)")
 
 _NON_FINITE = (sp.oo, -sp.oo, sp.zoo, sp.nan)
 
@@ -245,6 +266,8 @@ def _not_finite(what: str, shown: str) -> _Unusable:
 
 def _to_float(value: Any, what: str) -> float:
     """A finite real float from any number type; ∞, NaN and overflow are refused."""
+    if isinstance(value, np.ma.MaskedArray):
+        raise _Unusable(_MASKED.format(what=what))
     if isinstance(value, (bool, np.bool_)):
         raise _Unusable(f"{what} should be a number, not {value}")
     if isinstance(value, np.ndarray) and value.size == 1:
@@ -286,6 +309,8 @@ def _to_float(value: Any, what: str) -> float:
 
 
 def _to_vector(value: Any, what: str, size: int = 3) -> np.ndarray:
+    if isinstance(value, np.ma.MaskedArray):
+        raise _Unusable(_MASKED.format(what=what))
     if isinstance(value, sp.MatrixBase):
         value = list(value)
     if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):

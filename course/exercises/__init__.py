@@ -22,14 +22,14 @@ The names below are the builder's and the folders'; ``main`` is the command line
 from course.exercises.builder import (  # noqa: F401 - BUILD_RECORD_KEY, HIDDEN_TESTS_TAG too
     BUILD_RECORD_KEY, HIDDEN_TESTS_TAG, EditedNotebookError, MarkerError, MissingFolderError, build,
     copy_for_student, edited_notebooks, edited_since_build, solution_version, stale_notebooks,
-    student_version)
+    student_version, unexecuted_notebooks)
 from course.exercises.folders import MY_EXERCISES_DIR, ROOT, SOLUTIONS_DIR, SOURCE_DIR, STUDENT_DIR
 
 __all__ = [
     "ROOT", "SOURCE_DIR", "SOLUTIONS_DIR", "STUDENT_DIR", "MY_EXERCISES_DIR",
     "MarkerError", "MissingFolderError", "EditedNotebookError",
     "student_version", "solution_version", "build", "stale_notebooks", "edited_notebooks",
-    "edited_since_build", "copy_for_student", "main",
+    "edited_since_build", "unexecuted_notebooks", "copy_for_student", "main",
 ]
 
 

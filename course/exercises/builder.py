@@ -52,13 +52,15 @@ from pathlib import Path
 
 import nbformat
 
+from course.atomic import write_notebook
+
 from course.exercises import folders
 from course.exercises.points import with_points
 
 __all__ = [
     "MarkerError", "MissingFolderError", "EditedNotebookError",
     "student_version", "solution_version", "build", "stale_notebooks", "edited_notebooks",
-    "edited_since_build", "copy_for_student", "BUILD_RECORD_KEY", "HIDDEN_TESTS_TAG",
+    "edited_since_build", "unexecuted_notebooks", "copy_for_student", "BUILD_RECORD_KEY", "HIDDEN_TESTS_TAG",
 ]
 
 
@@ -293,12 +295,26 @@ def _back_up(target: Path) -> Path:
     return backup
 
 
-def _execute(paths: Sequence[Path]) -> None:
-    """Store fresh outputs with ``course.exercises.execute``: one way of storing outputs."""
-    from course.exercises.execute import execute_notebook
+def _run_in(notebook: nbformat.NotebookNode, folder: Path) -> None:
+    """Store fresh outputs in ``notebook`` with ``course.exercises.execute``: one way of storing outputs."""
+    from course.exercises.execute import run_notebook
 
-    for path in paths:
-        execute_notebook(path)
+    run_notebook(notebook, folder)
+
+
+def _never_ran(notebook: nbformat.NotebookNode) -> int:
+    """How many code cells (with code in them) of a notebook have never run: no outputs."""
+    return sum(1 for cell in notebook.cells
+               if cell.cell_type == "code" and cell.source.strip() and cell.get("execution_count") is None)
+
+
+def _read_notebook(path: Path) -> nbformat.NotebookNode:
+    """The notebook at path; a file that is not a whole notebook is a ValueError naming it."""
+    try:
+        return nbformat.read(path, as_version=4)
+    except (OSError, ValueError, KeyError, AttributeError) as problem:
+        reason = " ".join(str(problem).split())[:120]
+        raise ValueError(f"{_shown(path)} is not a readable notebook ({reason})") from None
 
 
 def build(names: Sequence[str] = (), execute: bool = True, *, force: bool = False,
@@ -316,6 +332,8 @@ def build(names: Sequence[str] = (), execute: bool = True, *, force: bool = Fals
     list of Path
         The notebooks written.
     """
+    if isinstance(names, (str, Path)):
+        names = [names]  # one name, not its letters
     generated = {}
     for path in _sources(names, source_dir):
         generated.update(_generated(path, solutions_dir, student_dir))
@@ -329,10 +347,16 @@ def build(names: Sequence[str] = (), execute: bool = True, *, force: bool = Fals
     written = []
     for target, notebook in generated.items():
         target.parent.mkdir(parents=True, exist_ok=True)
-        nbformat.write(notebook, target)
+        # Run first, in memory, then write once: the notebook, its outputs and its build
+        # record reach the disk together (atomically), so an interrupted build leaves the
+        # old notebook whole, never a new one without outputs that check calls up to date.
+        if execute:
+            _run_in(notebook, target.parent)
+        notebook.metadata[BUILD_RECORD_KEY]["executed"] = bool(execute)
+        write_notebook(target, notebook)
         written.append(target)
-    if execute and written:
-        _execute(written)
+        if log is not None:
+            log(f"wrote {_shown(target)}")
     return written
 
 
@@ -352,7 +376,11 @@ def _compare(source_dir, solutions_dir, student_dir) -> tuple[list[str], list[st
             if not target.exists():
                 stale.append(f"{shown} is missing")
                 continue
-            committed = nbformat.read(target, as_version=4)
+            try:
+                committed = _read_notebook(target)
+            except ValueError as problem:
+                stale.append(str(problem))
+                continue
             recorded, now = _record(committed), _fingerprint(committed)
             expected = _record(notebook)
             if recorded is None:
@@ -378,6 +406,28 @@ def stale_notebooks(source_dir: Path | None = None, solutions_dir: Path | None =
     A notebook that somebody edited is reported by :func:`edited_notebooks` instead.
     """
     return _compare(source_dir, solutions_dir, student_dir)[0]
+
+
+def unexecuted_notebooks(source_dir: Path | None = None, solutions_dir: Path | None = None,
+                         student_dir: Path | None = None) -> list[str]:
+    """Each generated notebook without its outputs: built with ``--no-execute``, or stripped.
+
+    The committed notebooks are run by nbval, which compares their stored outputs; a
+    notebook whose code cells never ran has none to compare, so ``check`` fails for it.
+    """
+    _, solutions_dir, student_dir = _folders(source_dir, solutions_dir, student_dir)
+    found = []
+    for target in sorted([*solutions_dir.glob("*.ipynb"), *student_dir.glob("*.ipynb")]):
+        try:
+            notebook = _read_notebook(target)
+        except ValueError:
+            continue  # reported as stale by check
+        never_ran = _never_ran(notebook)
+        recorded = notebook.metadata.get(BUILD_RECORD_KEY) or {}
+        if never_ran or recorded.get("executed") is False:
+            found.append(f"{_shown(target)} has no outputs ({never_ran} code cells never ran): it was "
+                         "built with --no-execute or its build was interrupted")
+    return found
 
 
 def edited_notebooks(source_dir: Path | None = None, solutions_dir: Path | None = None,
