@@ -107,6 +107,9 @@ def test_check_command_detects_a_changed_source(tmp_path, monkeypatch, capsys):
     assert exercises.main(["check"]) == 1  # nothing generated yet
     assert "missing" in capsys.readouterr().err
     exercises.build(execute=False)
+    assert exercises.main(["check"]) == 1  # written, never run: no outputs for nbval
+    assert "no outputs" in capsys.readouterr().err
+    exercises.build()
     assert exercises.main(["check"]) == 0
 
     changed = nbformat.read(source_dir / "09_set.ipynb", as_version=4)
