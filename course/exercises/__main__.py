@@ -222,7 +222,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     build_command.add_argument("--force", action="store_true",
                                help="also overwrite edited notebooks, after keeping a backup")
     check_command = commands.add_parser(
-        "check", help="exit 1 when a generated notebook is stale or was edited")
+        "check", help="exit 1 when a generated notebook is stale, was edited or has no outputs")
     copy_command = commands.add_parser(
         "copy", help="copy the student notebooks to the student's own folder (never overwriting)")
     copy_command.add_argument("--to", type=Path, help="the folder (default: notebooks/my_exercises)")
@@ -270,13 +270,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"error: {problem}", file=sys.stderr)
         return 2
     except BaseException as problem:
+        kept = (f"; {len(written)} notebooks were written whole (listed above), every other one "
+                "keeps its previous version") if args.command == "build" else ""
         if interruption.caused(problem):
-            print(f"interrupted: {args.command} stopped; {len(written)} notebooks were written "
-                  "whole (listed above), every other one keeps its previous version", file=sys.stderr)
+            print(f"interrupted: {args.command} stopped{kept}", file=sys.stderr)
             return 130
         if isinstance(problem, OSError):
-            print(f"error: {_one_line(problem)}; {len(written)} notebooks were written whole, "
-                  "every other one keeps its previous version", file=sys.stderr)
+            print(f"error: {_one_line(problem)}{kept}", file=sys.stderr)
             return 2
         if type(problem).__name__ not in ("CellExecutionError", "CellTimeoutError", "DeadKernelError"):
             raise

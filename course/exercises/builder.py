@@ -44,7 +44,6 @@ import copy
 import hashlib
 import json
 import re
-import shutil
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -52,7 +51,7 @@ from pathlib import Path
 
 import nbformat
 
-from course.atomic import write_notebook
+from course.atomic import write_bytes, write_notebook
 
 from course.exercises import folders
 from course.exercises.points import with_points
@@ -291,7 +290,7 @@ def _back_up(target: Path) -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     backup = _backup_dir(target) / f"{target.parent.name}-{target.stem}-{stamp}.ipynb"
     backup.parent.mkdir(parents=True, exist_ok=True)
-    shutil.copy2(target, backup)
+    write_bytes(backup, target.read_bytes())  # whole or not at all, like every file written
     return backup
 
 
