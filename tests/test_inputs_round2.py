@@ -16,7 +16,12 @@ The classes:
 5. ``course.precision``: distances, radii, counts, seeds, digits, figure sizes;
 6. ``course.symbolic``: vectors, expressions and symbols;
 7. ``course.raytrace``: the number of spheres and the seed;
-8. ``course.figures`` and ``course.interactive``: sizes, directions, flags, sliders.
+8. ``course.figures`` and ``course.interactive``: sizes, directions, flags, sliders;
+9. the pipeline APIs: ``exercises.build`` and ``export.key_scene_for`` given a string;
+10. the checks: masked and boolean answers and given data, and a student's object that
+    raises when it is read (the student's error, not "an internal error in the check").
+
+The commands, a full disk and an interrupted build: ``tests/test_exercise_commands_round2.py``.
 """
 
 from __future__ import annotations
