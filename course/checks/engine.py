@@ -26,7 +26,6 @@ import math
 import numbers
 import os
 import sys
-import sysconfig
 import threading
 import time
 import traceback
@@ -169,21 +168,23 @@ def _raised_by_numeric(problem: BaseException) -> bool:
     return innermost.parent == package and innermost.name != Path(__file__).name
 
 
-def _raised_by_the_answer(problem: BaseException) -> bool:
-    """True when the innermost Python code that raised is no part of the workbook or of a
-    library: a method of the student's own object (a __len__, __float__, ... that raises)."""
-    frames = traceback.extract_tb(problem.__traceback__)
-    if not frames:
+def _raised_by_the_answer(problem: BaseException, answer: Any) -> bool:
+    """True when the innermost code that raised is a method of the answer's own class
+    (a student's list whose __len__ raises, a number whose __float__ raises, ...)."""
+    innermost = problem.__traceback__
+    if innermost is None:
         return False
-    innermost = Path(frames[-1].filename)
-    if not innermost.is_absolute() or not innermost.exists():
-        return True  # a notebook cell (<ipython-input-…>) or code typed at a prompt
-    package = Path(numeric.__file__).resolve().parent
-    libraries = {Path(path).resolve() for path in (sysconfig.get_paths()["stdlib"],
-                                                   sysconfig.get_paths()["purelib"],
-                                                   sysconfig.get_paths()["platlib"])}
-    resolved = innermost.resolve()
-    return not any(resolved.is_relative_to(folder) for folder in (package, *libraries))
+    while innermost.tb_next is not None:
+        innermost = innermost.tb_next
+    methods = set()
+    for kind in type(answer).__mro__:
+        if kind.__module__ == "builtins":
+            continue
+        for attribute in vars(kind).values():
+            code = getattr(getattr(attribute, "__func__", attribute), "__code__", None)
+            if code is not None:
+                methods.add(code)
+    return innermost.tb_frame.f_code in methods
 
 
 def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
@@ -214,7 +215,7 @@ def _exercise(check: Callable[..., Feedback]) -> Callable[..., Feedback]:
         except Exception as problem:
             if _raised_by_numeric(problem):
                 return _given_data_problem(problem)
-            if _raised_by_the_answer(problem):
+            if _raised_by_the_answer(problem, answer):
                 return _wrong(f"your answer raised {type(problem).__name__}: {problem} when the "
                               "check read it; give plain numbers (or your function itself)")
             return Feedback("error", f"internal error in the check checks.{check.__name__}: "
@@ -673,7 +674,7 @@ def _is_nan_result(returned: Any) -> bool:
     """A NaN (or an array with a NaN) where the answer is None."""
     try:
         values = np.asarray(returned, dtype=float)
-    except (TypeError, ValueError, OverflowError):
+    except Exception:  # noqa: BLE001 - also the student's object raising: read (and reported) next
         return False
     return values.size > 0 and bool(np.any(np.isnan(values)))
 
