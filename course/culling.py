@@ -98,18 +98,28 @@ def _ray_columns(array, name: str, what: str) -> NDArray[np.float64]:
     if columns.ndim != 2 or columns.shape[0] != 3:
         raise ValueError(f"{name} has shape {columns.shape}; give a (3, N) array of {what}s, "
                          "one column (x, y, z) per ray")
-    if columns.shape[1]:
-        validate.points(columns.T, name, what=f"a {what}")
+    if not np.all(np.isfinite(columns)):
+        raise ValueError(f"{name} contains NaN or inf; every {what} must be finite numbers")
     return columns
 
 
+#: How far |d|² may be from 1 for a direction to count as a unit vector as it is: far above
+#: the rounding of a normalised vector (~1e-16), far below anything the culling would notice.
+_UNIT_SLACK = 1e-12
+
+
 def _ray_directions(directions, name: str = "directions") -> NDArray[np.float64]:
-    """(3, N) unit directions d̂ = d/|d|; a zero direction is refused."""
+    """(3, N) unit directions d̂ = d/|d|; a zero direction is refused.
+
+    Directions that are unit vectors already (the ray tracer's) are returned as they are,
+    without a copy: the check costs one pass over them.
+    """
     columns = _ray_columns(directions, name, "direction")
-    if not columns.shape[1]:
+    squares = np.einsum("ij,ij->j", columns, columns)
+    if np.all(np.abs(squares - 1.0) <= _UNIT_SLACK):
         return columns
     unit = validate.unit_rows(columns.T, name, single=False)
-    return columns if unit is columns.T else np.ascontiguousarray(unit.T)
+    return np.ascontiguousarray(unit.T)
 
 
 def _checked_spheres(centres, radii) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

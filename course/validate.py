@@ -126,11 +126,14 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     beyond 1.8·10³⁰⁸) are refused with a :class:`ValueError` that says what ``name``
     should be.
     """
-    refusal = f"{name} must be {what}, not {_brief(value)}"
+    def refusal() -> str:
+        # Built only when refusing: the repr of a large array costs more than the checks.
+        return f"{name} must be {what}, not {_brief(value)}"
+
     if value is None or isinstance(value, (str, bytes)):
-        raise ValueError(refusal)
+        raise ValueError(refusal())
     if _holds(value, (bool, np.bool_)):
-        raise ValueError(f"{refusal}: True and False are not numbers here")
+        raise ValueError(f"{refusal()}: True and False are not numbers here")
     if _holds(value, np.ma.MaskedArray):
         raise ValueError(
             f"{name} is a masked array; its hidden (masked) values would be used as numbers. "
@@ -140,15 +143,15 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(refusal) from None
+        raise ValueError(refusal()) from None
     except Exception as error:  # noqa: BLE001 - the caller's object raised while being read
-        raise ValueError(f"{refusal}: reading it as numbers raised "
+        raise ValueError(f"{refusal()}: reading it as numbers raised "
                          f"{type(error).__name__}: {error}") from None
     kind = array.dtype.kind
     if kind in "iuf":
         return array.astype(float, copy=False)
     if kind == "b":
-        raise ValueError(f"{refusal}: True and False are not numbers here")
+        raise ValueError(f"{refusal()}: True and False are not numbers here")
     if kind == "c":
         raise ValueError(f"{name} is complex ({_brief(value)}); it must be {what} of real numbers")
     if kind == "O":
@@ -160,9 +163,9 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
                 f"{name} must be {what} within float64's range: scale it down"
             ) from None
         except (TypeError, ValueError):
-            raise ValueError(refusal) from None
+            raise ValueError(refusal()) from None
         return np.array(converted, dtype=float).reshape(array.shape)
-    raise ValueError(refusal)
+    raise ValueError(refusal())
 
 
 #: How many items of a nested list or tuple :func:`_holds` looks at: enough for any
