@@ -120,34 +120,94 @@ def real_array(value: Any, name: str, what: str) -> NDArray[np.float64]:
     """``value`` as a float array, refusing what is not real numbers.
 
     Strings (also "1.5", which NumPy would read as a number), ``None``, complex numbers
-    (NumPy would drop the imaginary part with only a warning) and ragged nestings are
-    refused with a :class:`ValueError` that says what ``name`` should be.
+    (NumPy would drop the imaginary part with only a warning), ragged nestings, True and
+    False (NumPy would read them as 1 and 0), masked arrays (NumPy would use the hidden
+    values under the mask) and numbers too large for a float (an integer or a Fraction
+    beyond 1.8·10³⁰⁸) are refused with a :class:`ValueError` that says what ``name``
+    should be.
     """
-    refusal = f"{name} must be {what}, not {value!r}"
+    def refusal() -> str:
+        # Built only when refusing: the repr of a large array costs more than the checks.
+        return f"{name} must be {what}, not {_brief(value)}"
+
     if value is None or isinstance(value, (str, bytes)):
-        raise ValueError(refusal)
+        raise ValueError(refusal())
+    if _holds(value, (bool, np.bool_)):
+        raise ValueError(f"{refusal()}: True and False are not numbers here")
+    if _holds(value, np.ma.MaskedArray):
+        raise ValueError(
+            f"{name} is a masked array; its hidden (masked) values would be used as numbers. "
+            f"Give {what} as a plain array: drop the masked entries (.compressed()) or "
+            "fill them with the values you mean (.filled(value))"
+        )
     try:
         array = np.asarray(value)
     except (TypeError, ValueError):
-        raise ValueError(refusal) from None
+        raise ValueError(refusal()) from None
+    except Exception as error:  # noqa: BLE001 - the caller's object raised while being read
+        raise ValueError(f"{refusal()}: reading it as numbers raised "
+                         f"{type(error).__name__}: {error}") from None
     kind = array.dtype.kind
-    if kind in "biuf":
+    if kind in "iuf":
         return array.astype(float, copy=False)
+    if kind == "b":
+        raise ValueError(f"{refusal()}: True and False are not numbers here")
     if kind == "c":
-        raise ValueError(f"{name} is complex ({value!r}); it must be {what} of real numbers")
+        raise ValueError(f"{name} is complex ({_brief(value)}); it must be {what} of real numbers")
     if kind == "O":
         try:
             converted = [_real_number(item) for item in array.ravel()]
+        except OverflowError:
+            raise ValueError(
+                f"{name} holds a number too large for a float (beyond ±1.8·10³⁰⁸); "
+                f"{name} must be {what} within float64's range: scale it down"
+            ) from None
         except (TypeError, ValueError):
-            raise ValueError(refusal) from None
+            raise ValueError(refusal()) from None
         return np.array(converted, dtype=float).reshape(array.shape)
-    raise ValueError(refusal)
+    raise ValueError(refusal())
+
+
+#: How many items of a nested list or tuple :func:`_holds` looks at: enough for any
+#: hand-typed input, and a bound on the time spent on a huge list (NumPy reads it anyway).
+_ITEMS_LOOKED_AT = 1 << 16
+
+
+def _holds(value: Any, kind: type | tuple[type, ...]) -> bool:
+    """True when value is a ``kind``, or a list or tuple with a ``kind`` among its items."""
+    if isinstance(value, kind):
+        return True
+    if not isinstance(value, (list, tuple)):
+        return False
+    waiting, looked_at = [value], 0
+    while waiting and looked_at < _ITEMS_LOOKED_AT:
+        for item in waiting.pop():
+            looked_at += 1
+            if isinstance(item, kind):
+                return True
+            if isinstance(item, (list, tuple)):
+                waiting.append(item)
+    return False
+
+
+#: The longest repr of a value that a message quotes; beyond it the repr is cut with "…".
+_BRIEF_LENGTH = 80
+
+
+def _brief(value: Any) -> str:
+    """repr(value) on one line, at most :data:`_BRIEF_LENGTH` characters (messages are one line)."""
+    try:
+        text = " ".join(repr(value).split())
+    except Exception:  # noqa: BLE001 - a hostile __repr__ must not replace the refusal
+        text = f"<{type(value).__name__} object>"
+    return text if len(text) <= _BRIEF_LENGTH else text[:_BRIEF_LENGTH - 1] + "…"
 
 
 def _real_number(item: Any) -> float:
     # float() refuses None, Python's complex and a SymPy number with an imaginary part,
-    # but reads strings and drops the imaginary part of a NumPy complex: refuse those first.
-    if isinstance(item, (str, bytes, np.complexfloating)):
+    # but reads strings and bools and drops the imaginary part of a NumPy complex:
+    # refuse those first.
+    if isinstance(item, (str, bytes, bool, np.bool_, np.complexfloating)):
         raise TypeError(item)
     return float(item)
 
@@ -415,7 +475,7 @@ def scalar(value: Any, name: str, *, positive: bool = False, non_negative: bool 
     2.0
     """
     if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a number, not {value!r}")
+        raise ValueError(f"{name} must be a number, not {value!r}: True and False are not numbers here")
     array = real_array(value, name, "a number")
     if array.ndim != 0:
         raise ValueError(f"{name} must be one number, not an array of shape {array.shape}")
@@ -467,7 +527,7 @@ def colour(value: Any, name: str) -> NDArray[np.float64]:
 def count(value: Any, name: str, *, minimum: int = 0, maximum: int | None = None) -> int:
     """A whole number between ``minimum`` and ``maximum`` (bools refused)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer)):
-        raise ValueError(f"{name} must be a whole number, got {value!r}")
+        raise ValueError(f"{name} must be a whole number, got {_brief(value)}")
     number = int(value)
     if number < minimum or (maximum is not None and number > maximum):
         limit = f"between {minimum} and {maximum}" if maximum is not None else f"≥ {minimum}"
@@ -490,7 +550,7 @@ def image_size(width: Any, height: Any, max_pixels: int = MAX_IMAGE_PIXELS) -> t
     for name, value in (("width", width), ("height", height)):
         if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Integral, np.integer))
                 or value < 1):
-            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {value!r}")
+            raise ValueError(f"the image {name} must be a whole number of pixels ≥ 1, got {_brief(value)}")
     pixels = int(width) * int(height)
     if pixels > max_pixels:
         raise ValueError(
@@ -503,7 +563,7 @@ def image_size(width: Any, height: Any, max_pixels: int = MAX_IMAGE_PIXELS) -> t
 def instance(value: Any, kind: type | tuple[type, ...], name: str, what: str) -> Any:
     """``value`` itself when it is a ``kind``; else a :class:`TypeError` naming ``name``."""
     if not isinstance(value, kind):
-        raise TypeError(f"{name} must be {what}, not {value!r}")
+        raise TypeError(f"{name} must be {what}, not {_brief(value)}")
     return value
 
 

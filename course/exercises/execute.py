@@ -13,14 +13,16 @@ the cells' sources, and so any answer typed into them, are written back as they 
 from __future__ import annotations
 
 import os
+import subprocess
 import time
 from pathlib import Path
 
 import nbformat
 
 from course._display import select_offscreen_window
+from course.atomic import write_notebook
 
-__all__ = ["clean_metadata", "execute_notebook"]
+__all__ = ["clean_metadata", "execute_notebook", "run_notebook"]
 
 # The same environment as the test run (conftest.py): EGL on headless Linux. The
 # kernel inherits it, so it must be set before the kernel starts.
@@ -41,10 +43,80 @@ def clean_metadata(notebook: nbformat.NotebookNode) -> None:
     }
 
 
+def _client_class():
+    """nbclient's NotebookClient that remembers a Ctrl-C (SIGINT) during the run.
+
+    nbclient answers SIGINT by shutting the kernel down, after which the run ends with a
+    "kernel died" error; this client records that the signal came, so that the run can
+    end with KeyboardInterrupt, which a command reports in one line.
+    """
+    import asyncio
+    import atexit
+    import signal
+
+    from nbclient import NotebookClient
+
+    class InterruptibleClient(NotebookClient):
+        interrupted = False
+
+        async def async_start_new_kernel(self, **kwargs) -> None:
+            # nbclient has just put its own SIGINT handler in place: take it over, so that
+            # a Ctrl-C while the kernel starts is remembered too.
+            try:
+                asyncio.get_running_loop().add_signal_handler(signal.SIGINT, self._interrupt)
+            except (NotImplementedError, RuntimeError):
+                pass  # Windows, or not the main thread: Ctrl-C raises KeyboardInterrupt itself
+            await super().async_start_new_kernel(**kwargs)
+
+        def _interrupt(self) -> None:
+            # What nbclient's own handler does (shut the kernel down, once), and remember it.
+            self.interrupted = True
+            self._async_cleanup_kernel_future = asyncio.ensure_future(self._async_cleanup_kernel())
+            atexit.unregister(self._cleanup_kernel)
+
+    return InterruptibleClient
+
+
+def run_notebook(notebook: nbformat.NotebookNode, folder: Path | str,
+                 timeout: int = 600) -> float:
+    """Run every cell of ``notebook`` in a fresh kernel whose working folder is ``folder``.
+
+    The outputs are stored in ``notebook`` itself, in memory: nothing is written, so that
+    the caller writes the notebook once, whole, with its outputs (an interrupted run
+    leaves the file on disk as it was).
+
+    Returns
+    -------
+    float
+        The seconds the run took, kernel start included.
+    """
+    client = _client_class()(
+        notebook,
+        timeout=timeout,
+        kernel_name="python3",
+        record_timing=False,
+        resources={"metadata": {"path": str(Path(folder).resolve())}},
+    )
+    start = time.perf_counter()
+    # The kernel's own log lines (e.g. "running over TCP without encryption") are not the
+    # notebook's outputs, which reach the notebook through the kernel's messages anyway.
+    try:
+        client.execute(stderr=subprocess.DEVNULL)
+    except BaseException:
+        if client.interrupted:
+            # Ctrl-C: whatever the stopped kernel made the client raise, it was an interruption.
+            raise KeyboardInterrupt from None
+        raise
+    elapsed = time.perf_counter() - start
+    clean_metadata(notebook)
+    return elapsed
+
+
 def execute_notebook(path: Path | str, timeout: int = 600) -> float:
     """Run every cell of the notebook at ``path`` in a fresh kernel and store the outputs.
 
-    The kernel's working folder is the notebook's own folder, wherever it is.
+    The kernel's working folder is the notebook's own folder, wherever it is. The file
+    is replaced atomically, after the run: an interrupted run leaves it as it was.
 
     Parameters
     ----------
@@ -58,22 +130,10 @@ def execute_notebook(path: Path | str, timeout: int = 600) -> float:
     float
         The seconds the run took, kernel start included.
     """
-    from nbclient import NotebookClient
-
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no notebook at {path}")
     notebook = nbformat.read(path, as_version=4)
-    client = NotebookClient(
-        notebook,
-        timeout=timeout,
-        kernel_name="python3",
-        record_timing=False,
-        resources={"metadata": {"path": str(path.resolve().parent)}},
-    )
-    start = time.perf_counter()
-    client.execute()
-    elapsed = time.perf_counter() - start
-    clean_metadata(notebook)
-    nbformat.write(notebook, path)
+    elapsed = run_notebook(notebook, path.parent, timeout)
+    write_notebook(path, notebook)
     return elapsed
