@@ -60,6 +60,7 @@ __all__ = [
     "Explorer",
     "backend",
     "skip_vtk_wasm",
+    "format_number",
     "explore_point_onto_plane",
     "explore_perspective",
     "explore_ray_sphere",
@@ -206,7 +207,7 @@ def _three_decimals(number: float) -> str:
     return "0.000" if text == "-0.000" else text
 
 
-def _format_number(value) -> str:
+def format_number(value) -> str:
     if isinstance(value, str):
         return html.escape(value)
     array = np.asarray(value, dtype=float)
@@ -490,7 +491,7 @@ class Explorer:
                 # nowrap: a point's three coordinates stay on one line, never cut.
                 rows.append(f"<tr><td style='white-space:nowrap'>{label}</td>"
                             f"<td style='padding-left:1em; white-space:nowrap'>"
-                            f"<code>{_format_number(self.numbers[key])}</code></td></tr>")
+                            f"<code>{format_number(self.numbers[key])}</code></td></tr>")
         message = self.numbers.get("message")
         note = f"<p style='max-width:26em'>{html.escape(message)}</p>" if message else ""
         # Compact rows (no spacing between cells, a tight line height): the table sits

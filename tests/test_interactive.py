@@ -331,9 +331,9 @@ def test_the_figure_takes_the_width_the_controls_leave(point_explorer):
 @pytest.mark.parametrize("number", [-0.0, -1e-12, -0.0004])
 def test_no_negative_zero_in_the_numbers(number):
     # Each rounds to zero at three decimals: a reader sees "0.000", not "-0.000".
-    assert interactive._format_number(number) == "0.000"
-    assert interactive._format_number([number, 1.0, number]) == "(0.000, 1.000, 0.000)"
-    assert interactive._format_number(-0.0005001) == "-0.001"  # a real negative stays
+    assert interactive.format_number(number) == "0.000"
+    assert interactive.format_number([number, 1.0, number]) == "(0.000, 1.000, 0.000)"
+    assert interactive.format_number(-0.0005001) == "-0.001"  # a real negative stays
 
 
 def test_a_flat_plane_through_the_origin_shows_D_as_zero(point_explorer):

@@ -320,7 +320,10 @@ def test_nearest_hit_is_the_smallest_positive_t_of_single_calls(origin, directio
         assert index[0] == -1 and np.isnan(t[0])
     else:
         expected_t, expected_index = min(candidates)
-        assert index[0] == expected_index
+        # A tie (the ray leaves the lower sphere where it touches the floor) may go
+        # either way in the last digit: any object hit at the nearest t is right.
+        nearest = {k for t_k, k in candidates if t_k == pytest.approx(expected_t, rel=1e-12, abs=1e-12)}
+        assert index[0] in nearest
         assert t[0] == pytest.approx(expected_t, rel=1e-12, abs=1e-12)
 
 
