@@ -26,10 +26,13 @@ metadata ``course.solutions_release`` date (``"2027-01-15"``) is on or before to
 from __future__ import annotations
 
 import ast
+import builtins
 import datetime as _datetime
 import importlib.util
 import json
+import math
 import os
+import re
 import secrets
 import shutil
 import subprocess
@@ -41,11 +44,12 @@ from pathlib import Path
 from typing import Any
 
 import nbformat
+import numpy as np
 
 from course import wire
 from course.points import check_call, graded_items
 
-__all__ = ["build_autograders", "grading_specification", "release", "judge", "otter_test",
+__all__ = ["build_autograders", "grading_specification", "release", "judge", "otter_test", "hidden_case_kind",
            "otter_student_notebook", "load_graded_cases", "RELEASE_EXCLUDED"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -235,6 +239,140 @@ def _verdict(feedback: Any) -> tuple[str, str]:
     return status, message
 
 
+#: How the feedback names the i-th hidden case while the check runs (replaced afterwards).
+_HIDDEN = "hidden case #{index}"
+_HIDDEN_FOUND = re.compile(r"hidden case #(\d+)")
+_NUMBER = re.compile(r"(?<![\w.])[−-]?\d+(?:\.\d+)?(?:e[+−-]?\d+)?(?![\w.])")
+
+
+def _flat_numbers(value: Any) -> list[float]:
+    try:
+        return [float(item) for item in np.asarray(value, dtype=float).ravel()]
+    except (TypeError, ValueError):
+        return []
+
+
+def _direction_of(vector: Any) -> np.ndarray:
+    return np.asarray(vector, dtype=float)[:3]
+
+
+def hidden_case_kind(check: str, arguments: Sequence[Any]) -> str:
+    """What kind of case a hidden case is, in the lecture's words, without any of its values.
+
+    Feedback on a failed hidden (graded) case names only this, e.g. "a plane with D ≠ 0"
+    or "the eye inside the sphere": a student learns what to think about, never the case.
+    """
+    parts: list[str] = []
+    try:
+        if check == "project_point_function":
+            P, plane = np.asarray(arguments[0], float), np.asarray(arguments[1], float)
+            normal, D = plane[:3], plane[3]
+            parts.append("a plane with D = 0" if D == 0 else "a plane with D ≠ 0")
+            if not math.isclose(float(np.linalg.norm(normal)), 1.0):
+                parts.append("a normal (A, B, C) that is not a unit vector")
+            if abs(float(normal @ P + D)) < 1e-12:
+                parts.append("P on the plane")
+        elif check == "image_length_function":
+            P, u, length, plane = arguments
+            u, plane = np.asarray(u, float), np.asarray(plane, float)
+            normal = plane[:3]
+            parts.append("û of length 1" if math.isclose(float(np.linalg.norm(u)), 1.0)
+                         else "a direction u that is not a unit vector")
+            if abs(float(u @ normal)) < 1e-12:
+                parts.append("a segment parallel to the plane")
+            parts.append("a plane with D = 0" if plane[3] == 0 else "a plane with D ≠ 0")
+        elif check == "perspective_point_function":
+            P, camera, screen = (np.asarray(item, float) for item in arguments)
+            normal, D = screen[:3], screen[3]
+            towards_screen = -np.sign(normal @ camera + D) * normal
+            parts.append("P behind the camera" if (P - camera) @ towards_screen < 0 else "P in front of the camera")
+            if np.count_nonzero(normal) > 1:
+                parts.append("a screen that is not perpendicular to an axis")
+        elif check == "sphere_point_function":
+            centre, r, theta, phi = arguments
+            parts.append("θ > π/2 (below the equator)" if float(theta) > math.pi / 2 else "θ ≤ π/2")
+            if not 0 <= float(phi) < 2 * math.pi:
+                parts.append("φ outside [0, 2π)")
+            if np.any(np.asarray(centre, float) != 0):
+                parts.append("a centre off the origin")
+        elif check == "visible_distance_function":
+            E, v, centre, r = arguments
+            E, v, centre, r = np.asarray(E, float), np.asarray(v, float), np.asarray(centre, float), float(r)
+            f = E - centre
+            a, b, c = float(v @ v), float(2 * v @ f), float(f @ f - r * r)
+            if c < 0:
+                parts.append("the eye inside the sphere")
+            elif b * b - 4 * a * c < 0:
+                parts.append("a ray that misses the sphere")
+            elif b > 0:
+                parts.append("the sphere behind the eye")
+            else:
+                parts.append("a ray that hits the sphere in front of the eye")
+            if not math.isclose(math.sqrt(a), 1.0):
+                parts.append("a direction v that is not a unit vector")
+            if math.sqrt(f @ f) > 100 * r:
+                parts.append("a far, small sphere")
+    except (TypeError, ValueError, IndexError):
+        pass
+    if any(isinstance(argument, (list, tuple)) for argument in arguments[:1]):
+        parts.append("given as lists")
+    return ", ".join(parts) or "a case of its own"
+
+
+def _without_case_values(text: str, arguments: Sequence[Any]) -> str:
+    """``text`` with every number that is a value of the case replaced by "…" (0..4 stay)."""
+    values = [value for argument in arguments for value in _flat_numbers(argument)]
+
+    def hide(match: re.Match) -> str:
+        number = float(match.group(0).replace("−", "-"))
+        if number.is_integer() and abs(number) <= 4:
+            return match.group(0)
+        if any(math.isclose(abs(number), abs(value), rel_tol=1e-3, abs_tol=1e-9) for value in values):
+            return "…"
+        return match.group(0)
+
+    return _NUMBER.sub(hide, text)
+
+
+def _hidden_feedback(message: str, kind: str, arguments: Sequence[Any]) -> str:
+    """A ✗ on hidden case i, rewritten to say only that a hidden case of this kind failed, and the hint.
+
+    Nothing of what the check said about the case's values, and nothing the student's function
+    returned, raised or printed, is kept: those could carry the case's data out.
+    """
+    head = f"your function fails a hidden case ({kind})"
+    found = _HIDDEN_FOUND.search(message)
+    rest = message[found.end():].lstrip(",: ") if found else ""
+    if "took longer than" in message and rest.startswith("is there an endless loop"):
+        limit = re.search(r"longer than ([0-9.]+) s", message)
+        return f"{head}: it took longer than {limit.group(1) if limit else '?'} s. Is there an endless loop?"
+    raised = re.match(r"your function raised (\w+)", rest)
+    if raised:
+        name = raised.group(1)
+        if name == "_SubmissionGone":
+            return "the notebook's process ended while your function ran (_SubmissionGone)"
+        if name == "TimeoutError":
+            return f"{head}: it took too long. Is there an endless loop?"
+        built_in = isinstance(getattr(builtins, name, None), type) and issubclass(getattr(builtins, name), BaseException)
+        return f"{head}: it raised {name if built_in else 'an exception'}."
+    if rest.startswith("your function called exit()"):
+        return f"{head}: it called exit(); a function ends with return and its answer."
+    if rest.startswith("your function returned nan:"):
+        return f"{head}: it returned nan; " + _without_case_values(rest.partition(":")[2].strip(), arguments)
+    if rest.startswith("your function returned "):
+        after = rest[len("your function returned "):]
+        cuts = [(after.find(separator), separator) for separator in (". ", ", but ", ", which is not ")]
+        cuts = [(position, separator) for position, separator in cuts if position >= 0]
+        if cuts:
+            position, separator = min(cuts)
+            tail = _without_case_values(after[position + len(separator):], arguments)
+            if separator == ". ":
+                return f"{head}: it returned a wrong value. {tail}"
+            return f"{head}: it returned a value{separator}{tail}"
+        return f"{head}: it returned a wrong value."
+    return f"{head}: what it returned could not be read as an answer."
+
+
 def judge(exercise: dict, arguments: Sequence[Any], keywords: dict[str, Any]) -> tuple[str, str]:
     """(status, message) of one exercise: its check of :mod:`course.checks` on the answers.
 
@@ -244,15 +382,31 @@ def judge(exercise: dict, arguments: Sequence[Any], keywords: dict[str, Any]) ->
     while working), then, if it passed them, on the autograder's graded cases.
     """
     from course import checks
-    check = getattr(checks, exercise["check"])
+    if not isinstance(exercise, dict) or not {"check", "arguments"} <= exercise.keys():
+        raise ValueError("exercise must be one exercise of a grading.json (with its check and arguments), "
+                         f"not {str(exercise)[:80]}")
+    check = getattr(checks, str(exercise["check"]), None)
+    if not callable(check) or str(exercise["check"]).startswith("_"):
+        raise ValueError(f"exercise {exercise.get('id', '?')}: no check named {exercise['check']!r} in course.checks")
     feedback = check(*arguments, **keywords)
     graded = exercise.get("graded_cases")
     if (exercise["check"] in checks.FUNCTION_CHECKS and graded and getattr(feedback, "passed", False)
             and len(arguments) == 1 and not keywords):
-        cases = [checks.Case(tuple(wire.decode(case["arguments"])), case["description"],
-                             float(case.get("rtol", checks.RELATIVE))) for case in graded]
+        decoded = [tuple(wire.decode(case["arguments"])) for case in graded]
+        # each case is named only by its number while the check runs: its description in
+        # grading.json holds its values, which feedback never shows (§ hidden cases)
+        cases = [checks.Case(case_arguments, _HIDDEN.format(index=index), float(case.get("rtol", checks.RELATIVE)))
+                 for index, (case_arguments, case) in enumerate(zip(decoded, graded))]
         with checks.cases_replaced(exercise["check"], cases):
             feedback = check(*arguments)
+        status, message = _verdict(feedback)
+        if status == "correct":
+            return status, message
+        found = _HIDDEN_FOUND.search(message)
+        index = int(found.group(1)) if found and int(found.group(1)) < len(decoded) else None
+        case_arguments = decoded[index] if index is not None else ()
+        kind = hidden_case_kind(exercise["check"], case_arguments) if index is not None else "a hidden case"
+        return status, _hidden_feedback(message, kind, case_arguments)
     return _verdict(feedback)
 
 
@@ -326,6 +480,8 @@ def build_autograders(out: Path, names: Sequence[str] = (), seed: int | None = N
     """Write ``OUT/<set>/grading.json``, ``autograder.zip`` and the student notebook for every set."""
     from course.exercises import student_version
     out = Path(out)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ValueError(f"the seed of the graded cases must be a whole number ≥ 0, not {seed!r}")
     seed = secrets.randbits(48) if seed is None else int(seed)
     written = []
     paths = _source_paths(names)

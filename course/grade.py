@@ -76,8 +76,10 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import re
 import shutil
 import signal
+import stat
 import subprocess
 import sys
 import tempfile
@@ -95,12 +97,15 @@ import nbformat
 
 from course import sandbox as _sandbox
 from course import submission, wire
+from course import atomic
+from course.atomic import describe_os_error
 from course.points import check_call
 
 __all__ = [
     "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE",
     "Row", "Failure", "Gradebook", "grade", "load_autograders", "summary", "trap_name",
-    "docker_problem", "main",
+    "docker_problem", "main", "AutograderError", "GradingInterrupted", "Journal", "check_folders",
+    "feedback_text",
 ]
 
 #: Seconds a submission's cells may run in total before the running cell is interrupted.
@@ -152,6 +157,12 @@ class Gradebook:
     #: (student, notebook, process start, total) seconds of each submission: the fork and its
     #: shell, then everything (cells run, answers judged)
     timings: list[tuple[str, str, float, float]] = field(default_factory=list)
+    #: submissions whose result is in OUT (graded now or taken from the journal), and of those
+    #: taken from the journal (unchanged since an earlier run)
+    graded: int = 0
+    resumed: int = 0
+    #: True when grading was interrupted: OUT holds only the ``graded`` submissions
+    interrupted: bool = False
 
 
 # ======================================================================================
@@ -267,6 +278,7 @@ def _judge(exercise: dict, values: list, submission: _Submission) -> tuple[str, 
 def _grading_main(channel: Any, results: Any, autograder: dict, process_id: int,
                   time_limit: float, function_time_limit: float) -> None:
     """Collect a submission's answers, then judge each exercise; stream the verdicts."""
+    submission.leave_terminal_group()
     try:
         _grade_answers(channel, results, autograder, process_id, time_limit, function_time_limit)
     except BaseException:  # noqa: BLE001 - reported to the coordinator, never silent
@@ -288,7 +300,7 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
         backstop = 1.0
     submission = _Submission(channel, process_id, function_time_limit, backstop)
     captured: dict[str, list] = {}
-    last_cell, errors, ended, stopped, started_at = None, [], None, None, None
+    last_cell, errors, ended, stopped, started_at, exited = None, [], None, None, None, None
     deadline = time.monotonic() + time_limit + KILL_GRACE + _STARTUP_LIMIT
     while True:
         try:
@@ -314,6 +326,10 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
             number = message.get("error")
             number = number + 1 if isinstance(number, int) else "?"
             errors.append(f"code cell {number} raised {message.get('type')}: {message.get('message')}")
+        elif "exited" in message:
+            number = message["exited"] + 1 if isinstance(message["exited"], int) else "?"
+            exited = (f"the notebook called os._exit({_bounded(message.get('status'), 40)}) in code cell "
+                      f"{number}; the cells after it were not run")
         elif "capture" in message and isinstance(message.get("values"), list):
             captured.setdefault(str(message["capture"]), message["values"])
         elif "done" in message:
@@ -322,6 +338,8 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
             break
     if stopped is not None:
         ended = f"the time limit of {time_limit:g} s was reached in code cell {last_cell}; the cell was interrupted"
+    elif exited is not None and ended is None:
+        ended = exited
     results.send_bytes(wire.dumps({"log": {"errors": errors[:20], "ended": ended, "started_at": started_at}}))
     for exercise in autograder["exercises"]:
         key = exercise["id"]
@@ -335,10 +353,20 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
             if len(answers) != wanted:
                 verdict = ("not graded", "the answer sent for this exercise is not in the format")
             else:
-                try:
-                    verdict = _judge(exercise, answers, submission)
-                except (wire.WireError, KeyError, TypeError, ValueError) as problem:
-                    verdict = ("wrong", f"your answer could not be read: {type(problem).__name__}: {problem}")
+                calls_function = any(isinstance(answer.get("value"), dict) and "function" in answer["value"]
+                                     for answer in answers)
+                if calls_function and submission.gone is not None:
+                    verdict = ("not graded", f"your function was defined, but it could not be called on "
+                                             f"the cases: {ended or submission.gone}")
+                else:
+                    try:
+                        verdict = _judge(exercise, answers, submission)
+                    except (wire.WireError, KeyError, TypeError, ValueError) as problem:
+                        verdict = ("wrong", f"your answer could not be read: {type(problem).__name__}")
+                    if calls_function and "_SubmissionGone" in verdict[1]:
+                        # the process ended while the cases ran: that, not the function, stopped it
+                        verdict = ("not graded", f"the notebook's process ended while your function was "
+                                                 f"being called on the cases ({submission.gone})")
         results.send_bytes(wire.dumps({"exercise": key, "status": verdict[0], "message": verdict[1]}))
     submission.stop("graded")
     results.send_bytes(wire.dumps({"finished": True}))
@@ -349,76 +377,171 @@ def _grade_answers(channel: Any, results: Any, autograder: dict, process_id: int
 # ======================================================================================
 
 
+class AutograderError(ValueError):
+    """A folder that is not an autograder of ``python -m course.exercises autograder``."""
+
+
 def load_autograders(directory: Path) -> dict[str, dict]:
-    """The autograders written by ``python -m course.exercises autograder``, by set name."""
+    """The autograders written by ``python -m course.exercises autograder``, by set name.
+
+    Raises
+    ------
+    AutograderError
+        (a ValueError) when the folder holds none, or a ``grading.json`` that is not
+        valid JSON or not an autograder's; the message names the file.
+    """
     import json
     directory = Path(directory)
+    if not directory.is_dir():
+        raise AutograderError(f"the autograder folder {directory} does not exist (or is a file): "
+                              f"run `python -m course.exercises autograder {directory}`")
     found = {}
     for path in sorted(directory.glob("*/grading.json")):
-        specification = json.loads(path.read_text(encoding="utf-8"))
+        try:
+            specification = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError as problem:
+            raise AutograderError(f"{path} is not valid JSON (line {problem.lineno}, column "
+                                  f"{problem.colno}): rebuild the autograder") from None
+        except (OSError, UnicodeDecodeError) as problem:
+            raise AutograderError(f"{path} cannot be read: {problem}") from None
+        if not (isinstance(specification, dict) and isinstance(specification.get("set"), str)
+                and isinstance(specification.get("exercises"), list)
+                and all(isinstance(exercise, dict) and {"id", "check", "arguments", "points"} <= exercise.keys()
+                        for exercise in specification["exercises"])):
+            raise AutograderError(f"{path} is not a grading.json of `python -m course.exercises autograder` "
+                                  "(it needs a set and its exercises): rebuild the autograder")
         found[specification["set"]] = specification
     if not found:
-        raise SystemExit(f"no autograders in {directory}: run `python -m course.exercises autograder {directory}`")
+        raise AutograderError(f"no autograders in {directory}: run `python -m course.exercises autograder "
+                              f"{directory}`")
     return found
+
+
+def _answer_names(exercise: dict) -> list[str]:
+    return [argument["answer"] for argument in exercise["arguments"] if "answer" in argument]
+
+
+def _names_bound(source: str) -> set[str]:
+    """The names a cell assigns or defines (``a = …``, ``def f``, ``import x as a``, ``for a in``)."""
+    import ast
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return set()
+    bound = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+            bound.add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            bound.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            bound.update((alias.asname or alias.name).split(".")[0] for alias in node.names)
+    return bound
+
+
+def _exercise_of(call: Any, exercises: Sequence[dict], taken: set[str]) -> dict | None:
+    """The exercise a check call belongs to: by its check and the names of its answers.
+
+    ``checks.distance_to_plane(a_long_normal, P, plane)`` is exercise 1.2 wherever the cell
+    stands, copied, moved below another exercise or after a deleted one. Only a call whose
+    answer names match no exercise falls back to the first exercise of that check not yet found.
+    """
+    import ast
+    name = call.func.attr
+    passed = [argument.id if isinstance(argument, ast.Name) else None for argument in call.args]
+    same_check = [exercise for exercise in exercises if exercise["check"] == name]
+    for exercise in same_check:
+        positions = [index for index, argument in enumerate(exercise["arguments"]) if "answer" in argument]
+        if positions and all(index < len(passed) and passed[index] == exercise["arguments"][index]["answer"]
+                             for index in positions):
+            return exercise
+    named = {answer for exercise in exercises for answer in _answer_names(exercise)}
+    if any(item in named for item in passed):
+        return None  # another exercise's answer passed to this check: not a guess of ours
+    return next((exercise for exercise in same_check if exercise["id"] not in taken), None)
 
 
 def _plan(notebook: nbformat.NotebookNode, autograder: dict) -> tuple[list[str], dict, list, bool]:
     """The code cells to run, where to capture each exercise's answer, and whether any was found.
 
-    An answer is captured right after its check cell has run (without its check call):
-    the values the check would have been given, whatever later cells do to the names.
+    An exercise's answer is captured right after its own check cell has run (without its
+    check call): the values the check would have been given, whatever later cells do to the
+    names. Its check cell is found by the answer's name (:func:`_exercise_of`), so a copied or
+    moved cell changes nothing. An exercise whose check cell is missing is captured after
+    the last cell that assigns its answer's name, else at the end.
     """
     cells = [cell.source for cell in notebook.cells if cell.get("cell_type") == "code"
              and isinstance(cell.get("source"), str)]
-    wanted = {(exercise["check"], exercise["occurrence"]): exercise for exercise in autograder["exercises"]}
+    exercises = autograder["exercises"]
     captures: dict[int, list] = {}
-    seen: Counter = Counter()
-    found = set()
+    found: set[str] = set()
     for index, source in enumerate(cells):
         call = check_call(source)
         if call is None:
             continue
-        name = call.func.attr
-        exercise = wanted.get((name, seen[name]))
-        seen[name] += 1
-        if exercise is not None:
-            expressions = [argument["answer"] for argument in exercise["arguments"] if "answer" in argument]
-            captures.setdefault(index, []).append((exercise["id"], expressions))
+        cells[index] = submission.without_check(source)  # the grader judges, never the cell
+        exercise = _exercise_of(call, exercises, found)
+        if exercise is not None and exercise["id"] not in found:
+            captures.setdefault(index, []).append((exercise["id"], _answer_names(exercise)))
             found.add(exercise["id"])
-            cells[index] = submission.without_check(source)
-    at_end = [(exercise["id"], [argument["answer"] for argument in exercise["arguments"] if "answer" in argument])
-              for exercise in autograder["exercises"] if exercise["id"] not in found]
+    at_end = []
+    for exercise in exercises:
+        if exercise["id"] in found:
+            continue
+        names = set(_answer_names(exercise))
+        defining = [index for index, source in enumerate(cells) if names & _names_bound(source)]
+        if defining:
+            captures.setdefault(defining[-1], []).append((exercise["id"], _answer_names(exercise)))
+        else:
+            at_end.append((exercise["id"], _answer_names(exercise)))
     return cells, captures, at_end, bool(found)
 
 
 def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits: dict,
-               workroot: Path) -> tuple[list[Row], list[Failure], str, tuple[float, float] | None]:
+               workroot: Path, data: Any = None) -> tuple[list[Row], list[Failure], str, tuple[float, float] | None]:
     name = path.stem
     autograder = autograders.get(name)
     if autograder is None:
-        return [], [Failure(student, name, f"no autograder for a set named {name!r} "
-                                           f"(known: {', '.join(sorted(autograders))})")], "", None
+        duplicate = _DUPLICATE_NAME.match(name)
+        if duplicate and duplicate.group("base") in autograders:
+            base = duplicate.group("base")
+            problem = (f"{_shown_path(student + '/' + path.name)}: not graded: it looks like a duplicate "
+                       f"upload of {base}.ipynb (a second copy, named by the upload or a file manager); "
+                       f"keep one file named {base}.ipynb")
+        else:
+            problem = (f"no autograder for a set named {_bounded(name, 120)!r} "
+                       f"(known: {', '.join(sorted(autograders))})")
+        return [], [Failure(student, name, problem)], "", None
 
     def rows_all(status: str, message: str) -> list[Row]:
         return [Row(student, name, exercise["id"], 0, exercise["points"], status, message)
                 for exercise in autograder["exercises"]]
 
+    if data is None:
+        try:
+            data = _read_submission(path)
+        except _Unreadable as problem:
+            data = problem
+    if isinstance(data, _Unreadable):
+        reason = f"{_shown_path(student + '/' + path.name)}: not graded: {data}"
+        return rows_all("not graded", reason), [Failure(student, name, reason)], "", None
     try:
-        notebook = nbformat.read(path, as_version=4)
+        notebook = nbformat.reads(data.decode("utf-8"), as_version=4)
         cells, captures, at_end, found = _plan(notebook, autograder)
     except Exception as problem:  # noqa: BLE001 - any unreadable file
-        reason = f"the file is not a readable notebook (.ipynb): {type(problem).__name__}: {str(problem)[:200]}"
+        reason = f"the file is not a readable notebook (.ipynb): {_why_unreadable(problem)}"
         return rows_all("not graded", reason), [Failure(student, name, reason)], "", None
     failures = []
     if not found:
         failures.append(Failure(student, name, f"none of the check cells of {name} are in this notebook: "
                                                "is it another set's notebook, or were the checks deleted?"))
     workdir = tempfile.mkdtemp(prefix="grade-", dir=workroot)
-    shutil.copy(path, Path(workdir) / path.name)
+    copy = Path(workdir) / path.name
+    copy.write_bytes(data)  # the bytes read, never the path again: it may have changed since
     student_end, grader_end = context.Pipe(duplex=True)
     results_receive, results_send = context.Pipe(duplex=False)
     if limits.get("sandbox") is not None:  # a fresh sandbox (course.sandbox) for this submission only
-        process = limits["sandbox"].process(student_end, path, cells, captures, at_end, limits["time"])
+        process = limits["sandbox"].process(student_end, copy, cells, captures, at_end, limits["time"])
     elif limits.get("isolation") == "subprocess":
         process = _SubprocessSubmission(student_end, cells, captures, at_end, workdir, limits["time"])
     else:
@@ -428,13 +551,21 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     launched = time.time()
     verdicts: dict[str, tuple[str, str]] = {}
     log: dict = {}
+    active = limits.get("active", set())
+    lock = limits.get("lock") or threading.Lock()
     try:
+        if limits.get("stopping") is not None and limits["stopping"].is_set():
+            raise _Stopped
+        with lock:
+            active.add(process)
         submission.start(process)
         if not isinstance(process, _SubprocessSubmission):  # there the relay keeps it
             student_end.close()
         grader = context.Process(target=_grading_main, daemon=True,
                                  args=(grader_end, results_send, autograder, process.pid,
                                        limits["time"], limits["function"]))
+        with lock:
+            active.add(grader)
         submission.start(grader)
         grader_end.close()
         results_send.close()
@@ -471,6 +602,9 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         for child in (grader, process):
             if child is not None:
                 child.join(5)
+        with lock:
+            active.discard(process)
+            active.discard(grader)
         results_receive.close()
         shutil.rmtree(workdir, ignore_errors=True)
     rows = []
@@ -488,6 +622,10 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     if isinstance(started_at, (int, float)):
         timing = (max(started_at - launched, 0.0), time.time() - launched)
     return rows, failures, notes, timing
+
+
+class _Stopped(Exception):
+    """Grading is being interrupted: a submission not yet started is not started."""
 
 
 class _SubprocessSubmission:
@@ -508,7 +646,8 @@ class _SubprocessSubmission:
 
     def start(self) -> None:
         self.popen = subprocess.Popen(submission.COMMAND, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                      stderr=subprocess.DEVNULL, cwd=self.workdir)
+                                      stderr=subprocess.DEVNULL, cwd=self.workdir,
+                                      start_new_session=hasattr(os, "setsid"))
         stream = submission.StreamChannel(self.popen.stdout, self.popen.stdin)
         stream.send_bytes(wire.dumps(self.job))
         connection = self.connection
@@ -554,12 +693,167 @@ class _SubprocessSubmission:
                     pass
 
 
+#: Bytes of the largest notebook file read from SUBMISSIONS (a real exercise notebook is < 2 MiB).
+_NOTEBOOK_SIZE_LIMIT = 64 * 1024 ** 2
+
+#: ``01_point_onto_plane (1)``, ``01_point_onto_plane - Copy``, ``01_point_onto_plane(2)``:
+#: the names a second upload or a file manager's copy gets.
+_DUPLICATE_NAME = re.compile(r"^(?P<base>.+?)(?:\s*\(\d+\)|\s*-\s*copy(?:\s*\(\d+\))?|\s+copy)$",
+                             re.IGNORECASE)
+
+
+def _kind_of(mode: int) -> str | None:
+    """What a non-regular, non-folder entry is, in words (None for a regular file or a folder)."""
+    if stat.S_ISLNK(mode):
+        return "a symbolic link (it is never followed: grading reads only files inside SUBMISSIONS)"
+    if stat.S_ISFIFO(mode):
+        return "a named pipe (FIFO), not a file (never opened)"
+    if stat.S_ISSOCK(mode):
+        return "a socket, not a file (never opened)"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device, not a file (never opened)"
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    return "not a regular file (never opened)"
+
+
+def _shown_path(relative: str) -> str:
+    return _bounded(relative, 200)
+
+
+def _scan(folder: Path) -> tuple[list[tuple[str, Path]], list[Failure]]:
+    """The submissions to grade, and a failures row for every other entry of SUBMISSIONS.
+
+    Only ``SUBMISSIONS/<student>/<name>.ipynb`` that are regular files in real folders are
+    graded. Nothing is followed or opened here: entries are looked at with ``lstat``, so a
+    symbolic link (to ``/etc/passwd``, to another student's notebook, a student folder that
+    links elsewhere), a FIFO, a device or a socket is reported by its path and kind only.
+    """
+    found: list[tuple[str, Path]] = []
+    skipped: list[Failure] = []
+    folder = Path(folder)
+    students: list[str] = []
+    for entry in sorted(os.scandir(folder), key=lambda item: item.name):
+        mode = entry.stat(follow_symlinks=False).st_mode
+        kind = _kind_of(mode)
+        shown = _shown_path(entry.name)
+        if kind is not None:
+            skipped.append(Failure(entry.name, "", f"{shown}: not graded: {kind}"))
+            continue
+        if not stat.S_ISDIR(mode):
+            reason = ("a notebook at the top level of SUBMISSIONS: it belongs in a folder named after "
+                      "its student (SUBMISSIONS/<student>/<NN_topic>.ipynb)"
+                      if entry.name.lower().endswith(".ipynb") else
+                      "a file at the top level of SUBMISSIONS, not a student's folder")
+            skipped.append(Failure("", entry.name, f"{shown}: not graded: {reason}"))
+            continue
+        students.append(entry.name)
+        for inner in sorted(os.scandir(entry.path), key=lambda item: item.name):
+            inner_mode = inner.stat(follow_symlinks=False).st_mode
+            inner_kind = _kind_of(inner_mode)
+            relative = f"{entry.name}/{inner.name}"
+            shown = _shown_path(relative)
+            if inner_kind is not None:
+                skipped.append(Failure(entry.name, inner.name, f"{shown}: not graded: {inner_kind}"))
+            elif stat.S_ISDIR(inner_mode):
+                skipped.append(Failure(entry.name, inner.name, (
+                    f"{shown}: not graded: a folder inside a student's folder (only "
+                    "SUBMISSIONS/<student>/<NN_topic>.ipynb is graded; move its notebooks up, "
+                    "or make it a student folder of its own)")))
+            elif inner.name.endswith(".ipynb"):
+                found.append((entry.name, Path(inner.path)))
+            elif inner.name.lower().endswith(".ipynb"):
+                skipped.append(Failure(entry.name, inner.name, (
+                    f"{shown}: not graded: the name ends in {inner.name[-6:]!r}, not '.ipynb' "
+                    "(rename it)")))
+            else:
+                skipped.append(Failure(entry.name, inner.name, f"{shown}: not graded: not a notebook (.ipynb)"))
+    by_folded: dict[str, list[str]] = {}
+    for student in students:
+        by_folded.setdefault(student.casefold(), []).append(student)
+    for same in by_folded.values():
+        if len(same) > 1:
+            names = ", ".join(_bounded(name, 60) for name in same)
+            for student in same:
+                skipped.append(Failure(student, "", (
+                    f"warning: the student folders {names} differ only in upper and lower case: "
+                    "graded as different students (on Windows and macOS they would be one folder)")))
+    return found, skipped
+
+
 def _submissions(folder: Path) -> list[tuple[str, Path]]:
-    found = []
-    for student in sorted(path for path in Path(folder).iterdir() if path.is_dir()):
-        for notebook in sorted(student.glob("*.ipynb")):
-            found.append((student.name, notebook))
-    return found
+    """``(student, notebook path)`` of every submission :func:`_scan` grades."""
+    return _scan(folder)[0]
+
+
+class _Unreadable(Exception):
+    """A submission's file that is not read (not a regular file, too large, a link)."""
+
+
+def _read_submission(path: Path) -> bytes:
+    """The bytes of a submitted notebook: a regular file, opened without following a link.
+
+    ``O_NOFOLLOW`` refuses a symbolic link put in place after the folder was listed, and
+    ``O_NONBLOCK`` keeps a FIFO from blocking the open; ``fstat`` then refuses anything that
+    is not a regular file before one byte is read.
+    """
+    if os.path.islink(path.parent) or os.path.islink(path):
+        raise _Unreadable("a symbolic link (never followed)")
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+    try:
+        descriptor = os.open(path, flags)
+    except OSError as problem:
+        raise _Unreadable(f"the file could not be opened ({describe_os_error(problem)})") from None
+    try:
+        status = os.fstat(descriptor)
+        kind = _kind_of(status.st_mode)
+        if kind is not None or not stat.S_ISREG(status.st_mode):
+            raise _Unreadable(kind or "not a regular file")
+        if status.st_size > _NOTEBOOK_SIZE_LIMIT:
+            raise _Unreadable(f"the file has {status.st_size} bytes, more than any exercise notebook "
+                              f"({_NOTEBOOK_SIZE_LIMIT // 1024 ** 2} MiB at most)")
+        chunks, size = [], 0
+        while size <= _NOTEBOOK_SIZE_LIMIT:
+            chunk = os.read(descriptor, 1 << 20)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        return b"".join(chunks)[: _NOTEBOOK_SIZE_LIMIT + 1]
+    finally:
+        os.close(descriptor)
+
+
+def _why_unreadable(problem: BaseException) -> str:
+    """Why a file is not a notebook, without quoting a byte of it (it may be anything)."""
+    import json
+    if isinstance(problem, json.JSONDecodeError):
+        return f"not valid JSON (line {problem.lineno}, column {problem.colno})"
+    if isinstance(problem, UnicodeDecodeError):
+        return "not text in UTF-8"
+    return f"not in the notebook format ({type(problem).__name__})"
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]")
+
+
+def _bounded(text: Any, limit: int = 1000) -> str:
+    """``text`` on one line, control characters replaced, at most ``limit`` characters."""
+    text = _CONTROL.sub(" ", str(text))
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def _csv_cell(text: str) -> str:
+    """A cell a spreadsheet shows as text: never a formula (``=``, ``+``, ``-``, ``@`` first)."""
+    text = _bounded(text)
+    return "'" + text if text[:1] in ("=", "+", "-", "@") else text
+
+
+def _markdown(text: str) -> str:
+    """Text inside a Markdown table cell or line: no table break, no HTML, one line."""
+    text = _bounded(text)
+    return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace("|", "\\|"))
 
 
 class _Progress:
@@ -570,6 +864,12 @@ class _Progress:
         self.start = time.monotonic()
         self.lock = threading.Lock()
         self.terminal = sys.stderr.isatty()
+
+    def finish(self) -> None:
+        """End the bar's line (after an interruption too)."""
+        with self.lock:
+            if self.terminal and not self.quiet and 0 < self.done < self.total:
+                print(file=sys.stderr, flush=True)
 
     def step(self, label: str) -> None:
         with self.lock:
@@ -592,7 +892,7 @@ class _Progress:
 def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int | None = None,
           time_limit: float = TIME_LIMIT, function_time_limit: float = FUNCTION_TIME_LIMIT,
           quiet: bool = False, workroot: Path | None = None, isolation: str = "fork",
-          sandbox: Any = "auto") -> Gradebook:
+          sandbox: Any = "auto", fresh: bool = False) -> Gradebook:
     """Grade every ``SUBMISSIONS/<student>/<NN_topic>.ipynb`` and write OUT (see the module docstring).
 
     Parameters
@@ -619,49 +919,238 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
         Where each submission runs: ``"auto"`` is :func:`course.sandbox.choose`'s default
         (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed. A
         sandbox starts each submission's process itself (``isolation`` is then not used).
+    fresh : bool
+        Grade every submission again; by default a submission whose notebook, autograder and
+        time limits are those of a result in OUT's journal keeps that result (:class:`Journal`).
+
+    Raises
+    ------
+    KeyboardInterrupt, GradingInterrupted
+        After the running submissions were ended and OUT was written with every finished
+        result (``book.interrupted`` of the Gradebook is then lost; rerun to resume).
     """
-    if time_limit <= 0 or function_time_limit <= 0:
-        raise ValueError("the time limits must be positive numbers of seconds")
+    _check_limits(jobs, time_limit, function_time_limit)
     if isolation not in ("fork", "subprocess"):
         raise ValueError(f"isolation must be 'fork' or 'subprocess', not {isolation!r}")
     submissions, out = Path(submissions), Path(out)
-    if not submissions.is_dir():
-        raise ValueError(f"the submissions folder {submissions} does not exist")
-    work = _submissions(submissions)
+    check_folders(submissions, out)
+    work, skipped = _scan(submissions)
+    if not work and not skipped:
+        raise ValueError(f"the submissions folder {submissions} is empty: it should hold "
+                         "<student>/<NN_topic>.ipynb")
     jobs = jobs or os.cpu_count() or 1
-    context = submission.process_context()
     if isinstance(sandbox, str):
         sandbox = _sandbox.choose(sandbox)
     if sandbox is not None:
         sandbox.refuse_to_show(submissions, out)
-    limits = {"time": time_limit, "function": function_time_limit, "isolation": isolation, "sandbox": sandbox}
+    context = submission.process_context()
+    journal = Journal(out, fresh=fresh)
+    stopping = threading.Event()
+    limits = {"time": time_limit, "function": function_time_limit, "isolation": isolation, "sandbox": sandbox,
+              "active": set(), "lock": threading.Lock(), "stopping": stopping}
     book = Gradebook(submissions=len(work))
+    book.failures.extend(skipped)
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
     started = time.monotonic()
+    settings = {"time_limit": time_limit, "function_time_limit": function_time_limit}
     if workroot is not None:
         Path(workroot).mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="course-grade-", dir=workroot) as workroot:
-        def one(item: tuple[str, Path]) -> tuple:
+        def one(item: tuple[str, Path]) -> tuple | None:
             student, path = item
+            if stopping.is_set():
+                return None
+            try:
+                data: bytes | _Unreadable = _read_submission(path)
+            except _Unreadable as problem:
+                data = problem
+            key = journal.key(data, autograders.get(path.stem), settings)
+            recorded = journal.load(student, path.stem, key)
+            if recorded is not None:
+                progress.step(f"{student}/{path.name} (graded before)")
+                return (*recorded, student, path.stem, True)
             try:
                 rows, failures, note, timing = _grade_one(context, student, path, autograders, limits,
-                                                          Path(workroot))
+                                                          Path(workroot), data)
             except Exception as problem:  # noqa: BLE001 - one bad submission never stops the batch
-                rows, failures, note, timing = [], [Failure(student, path.stem, f"internal error: {problem!r}")], "", None
+                if stopping.is_set():
+                    return None
+                rows, failures, note, timing = [], [Failure(student, path.stem, (
+                    f"internal error: {_bounded(repr(problem), 300)}"))], "", None
+                progress.step(f"{student}/{path.name}")
+                return rows, failures, note, timing, student, path.stem, False
+            if stopping.is_set():  # stopped half-way by the interruption: not a result
+                return None
+            journal.record(student, path.stem, key, rows, failures, note, timing)
             progress.step(f"{student}/{path.name}")
-            return rows, failures, note, timing, student, path.stem
+            return rows, failures, note, timing, student, path.stem, False
 
-        with ThreadPoolExecutor(max_workers=jobs) as pool:
-            for rows, failures, note, timing, student, name in pool.map(one, work):
-                book.rows.extend(rows)
-                book.failures.extend(failures)
-                notes[(student, name)] = note
-                if timing is not None:
-                    book.timings.append((student, name, *timing))
+        def collect(result: tuple | None) -> None:
+            if result is None:
+                return
+            rows, failures, note, timing, student, name, resumed = result
+            book.rows.extend(rows)
+            book.failures.extend(failures)
+            notes[(student, name)] = note
+            book.resumed += resumed
+            book.graded += 1
+            if timing is not None:
+                book.timings.append((student, name, *timing))
+
+        pool = ThreadPoolExecutor(max_workers=jobs)
+        futures: list = []
+        collected: set[int] = set()
+        try:
+            futures = [pool.submit(one, item) for item in work]
+            for index, future in enumerate(futures):
+                collect(future.result())
+                collected.add(index)
+        except BaseException:
+            # Ctrl-C or SIGTERM (GradingInterrupted from main's handler): no new submission
+            # starts, the running ones are ended, and every finished result is written
+            stopping.set()
+            _end_all(limits)
+            pool.shutdown(wait=True, cancel_futures=True)
+            for index, future in enumerate(futures):
+                if (index not in collected and future.done() and not future.cancelled()
+                        and future.exception() is None):
+                    collect(future.result())
+            progress.finish()
+            book.seconds = time.monotonic() - started
+            book.interrupted = True
+            _write(_in_order(book, work), out, notes)
+            raise
+        pool.shutdown(wait=True)
+    progress.finish()
     book.seconds = time.monotonic() - started
-    _write(book, out, notes)
+    _write(_in_order(book, work), out, notes)
     return book
+
+
+def _in_order(book: Gradebook, work: Sequence[tuple[str, Path]]) -> Gradebook:
+    """The rows in the order of the submissions (results arrive as their jobs finish)."""
+    order = {(student, path.stem): index for index, (student, path) in enumerate(work)}
+    book.rows.sort(key=lambda row: order.get((row.student, row.notebook), -1))
+    return book
+
+
+def _end_all(limits: dict) -> None:
+    """End every running submission's processes (their threads then return at once)."""
+    with limits["lock"]:
+        running = list(limits["active"])
+    for child in running:
+        try:
+            if child.is_alive():
+                child.kill()
+        except (OSError, ValueError, AttributeError):
+            pass
+
+
+class GradingInterrupted(Exception):
+    """SIGTERM (or SIGHUP) while grading; Ctrl-C is KeyboardInterrupt. Raised by :func:`main`'s handler."""
+
+
+def _check_limits(jobs: Any, time_limit: Any, function_time_limit: Any) -> None:
+    import math
+    for name, value in (("time_limit", time_limit), ("function_time_limit", function_time_limit)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise TypeError(f"{name} must be a number of seconds, not {type(value).__name__}")
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"the time limits must be positive numbers of seconds: {name} is {value!r}")
+    if jobs is not None:
+        if isinstance(jobs, bool) or not isinstance(jobs, int):
+            raise TypeError(f"jobs must be a whole number of submissions at a time, not {type(jobs).__name__}")
+        if jobs < 1:
+            raise ValueError(f"jobs must be at least 1 submission at a time (None: one per core), not {jobs}")
+
+
+def check_folders(submissions: Path, out: Path) -> None:
+    """Raise ValueError unless SUBMISSIONS is a folder and OUT is (or can be) the grader's folder.
+
+    Checked before the first notebook runs, so that no work is lost to a wrong path. OUT
+    must not be a file, nor hold a ``grades.csv`` the grader did not write (a lecturer's own
+    gradebook is never overwritten: the grader's OUT has its journal, see :class:`Journal`).
+    """
+    submissions, out = Path(submissions), Path(out)
+    if not submissions.exists():
+        raise ValueError(f"the submissions folder {submissions} does not exist")
+    if not submissions.is_dir():
+        raise ValueError(f"the submissions folder {submissions} is a file, not a folder of "
+                         "<student>/<NN_topic>.ipynb")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ValueError(f"--out {out} cannot be made: {parent} is a file")
+            break
+    if out.is_dir() and not (out / Journal.FOLDER).is_dir():
+        theirs = [name for name in ("grades.csv", "failures.csv", "summary.md") if (out / name).exists()]
+        if theirs:
+            raise ValueError(f"{out} already holds {', '.join(theirs)} that this grader did not write "
+                             "(no grading journal): choose another --out, or move them away first")
+    if out.is_dir() and not os.access(out, os.W_OK):
+        raise ValueError(f"--out {out} cannot be written (permission denied)")
+    try:
+        resolved_out, resolved_in = out.resolve(), submissions.resolve()
+    except OSError:
+        return
+    if resolved_out == resolved_in or resolved_in in resolved_out.parents:
+        raise ValueError(f"--out {out} is inside the submissions folder {submissions}: choose a folder outside it")
+
+
+class Journal:
+    """``OUT/.grading-journal/``: each graded submission's result, written as soon as it is graded.
+
+    One JSON file per submission, written atomically (:mod:`course.atomic`), keyed by the
+    SHA-256 of the notebook's bytes, of its set's autograder and of the time limits. A rerun
+    into the same OUT takes the result of every submission whose key is unchanged instead of
+    grading it again; ``fresh=True`` (``--fresh``) forgets them all. Its presence also marks
+    OUT as the grader's own (:func:`check_folders`).
+    """
+
+    FOLDER = ".grading-journal"
+    VERSION = 1
+
+    def __init__(self, out: Path, fresh: bool = False) -> None:
+        self.folder = Path(out) / self.FOLDER
+        if fresh and self.folder.is_dir():
+            shutil.rmtree(self.folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def key(self, data: Any, autograder: dict | None, settings: dict) -> str:
+        import hashlib
+        import json
+        digest = hashlib.sha256()
+        digest.update(data if isinstance(data, bytes) else f"unreadable: {data}".encode())
+        digest.update(json.dumps([autograder, settings, self.VERSION], sort_keys=True, default=str).encode())
+        return digest.hexdigest()
+
+    def _path(self, student: str, notebook: str) -> Path:
+        import hashlib
+        return self.folder / (hashlib.sha256(f"{student}\0{notebook}".encode()).hexdigest()[:40] + ".json")
+
+    def load(self, student: str, notebook: str, key: str) -> tuple | None:
+        import json
+        try:
+            entry = json.loads(self._path(student, notebook).read_text(encoding="utf-8"))
+            if entry.get("key") != key or entry.get("student") != student or entry.get("notebook") != notebook:
+                return None
+            rows = [Row(**row) for row in entry["rows"]]
+            failures = [Failure(**failure) for failure in entry["failures"]]
+            timing = tuple(entry["timing"]) if entry.get("timing") else None
+            return rows, failures, str(entry.get("note", "")), timing
+        except (OSError, ValueError, TypeError, KeyError, AttributeError):
+            return None
+
+    def record(self, student: str, notebook: str, key: str, rows: list[Row], failures: list[Failure],
+               note: str, timing: tuple | None) -> None:
+        from dataclasses import asdict
+        atomic.write_json(self._path(student, notebook), {
+            "key": key, "student": student, "notebook": notebook, "rows": [asdict(row) for row in rows],
+            "failures": [asdict(failure) for failure in failures], "note": note,
+            "timing": list(timing) if timing else None})
 
 
 # ======================================================================================
@@ -671,19 +1160,43 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
 _SYMBOL = {"correct": "✓", "wrong": "✗", "unanswered": "…", "not graded": "–"}
 
 
+def _csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    import io
+    buffer = io.StringIO(newline="")
+    writer = csv.writer(buffer)
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow([_csv_cell(item) if isinstance(item, str) else item for item in row])
+    return buffer.getvalue()
+
+
+def feedback_text(notebook: str, rows: Sequence[Row], problems: Sequence[str], note: str) -> str:
+    """The Markdown feedback of one submission; every text from the submission is escaped."""
+    total = sum(row.points for row in rows)
+    most = sum(row.max_points for row in rows)
+    lines = [f"# {_markdown(notebook)}: {total:g} / {most:g} points", ""]
+    for problem in problems:
+        lines.append(f"**Note:** {_markdown(problem)}.")
+        lines.append("")
+    lines += ["| exercise | points | verdict |", "|---|---|---|"]
+    for row in rows:
+        lines.append(f"| {_markdown(row.exercise)} | {row.points:g} / {row.max_points:g} | "
+                     f"{_SYMBOL.get(row.status, '?')} {_markdown(row.message)} |")
+    if note:
+        lines += ["", "Cells that raised an error while grading:", ""]
+        lines += [f"- {_markdown(line.removeprefix('- '))}" for line in note.split("\n")[:20]]
+    return "\n".join(lines) + "\n"
+
+
 def _write(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / "grades.csv", "w", newline="", encoding="utf-8") as file:
-        writer = csv.writer(file)
-        writer.writerow(["student", "notebook", "exercise", "points", "max_points", "status", "message"])
-        for row in book.rows:
-            writer.writerow([row.student, row.notebook, row.exercise, f"{row.points:g}",
-                             f"{row.max_points:g}", row.status, row.message])
-    with open(out / "failures.csv", "w", newline="", encoding="utf-8") as file:
-        writer = csv.writer(file)
-        writer.writerow(["student", "notebook", "problem"])
-        for failure in book.failures:
-            writer.writerow([failure.student, failure.notebook, failure.problem])
+    atomic.write_text(out / "grades.csv", _csv_text(
+        ["student", "notebook", "exercise", "points", "max_points", "status", "message"],
+        [[row.student, row.notebook, row.exercise, f"{row.points:g}", f"{row.max_points:g}", row.status,
+          row.message] for row in book.rows]))
+    atomic.write_text(out / "failures.csv", _csv_text(
+        ["student", "notebook", "problem"],
+        [[failure.student, failure.notebook, failure.problem] for failure in book.failures]))
     by_submission: dict[tuple[str, str], list[Row]] = {}
     for row in book.rows:
         by_submission.setdefault((row.student, row.notebook), []).append(row)
@@ -693,22 +1206,9 @@ def _write(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> Non
     for (student, notebook), rows in by_submission.items():
         folder = out / "feedback" / student
         folder.mkdir(parents=True, exist_ok=True)
-        total = sum(row.points for row in rows)
-        most = sum(row.max_points for row in rows)
-        lines = [f"# {notebook}: {total:g} / {most:g} points", ""]
-        for problem in problems.get((student, notebook), []):
-            lines.append(f"**Note:** {problem}.")
-            lines.append("")
-        lines += ["| exercise | points | verdict |", "|---|---|---|"]
-        for row in rows:
-            message = row.message.replace("|", "\\|").replace("\n", " ")
-            lines.append(f"| {row.exercise} | {row.points:g} / {row.max_points:g} | "
-                         f"{_SYMBOL.get(row.status, '?')} {message} |")
-        note = notes.get((student, notebook))
-        if note:
-            lines += ["", "Cells that raised an error while grading:", "", note]
-        (folder / f"{notebook}.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    (out / "summary.md").write_text(summary(book), encoding="utf-8")
+        atomic.write_text(folder / f"{notebook}.md", feedback_text(
+            notebook, rows, problems.get((student, notebook), []), notes.get((student, notebook), "")))
+    atomic.write_text(out / "summary.md", summary(book))
 
 
 def trap_name(message: str) -> str:
@@ -735,13 +1235,14 @@ def summary(book: Gradebook, traps_shown: int = 3) -> str:
         average = sum(row.points for row in rows) / len(rows)
         traps = Counter(trap_name(row.message) for row in rows if row.status == "wrong")
         shown = "; ".join(f"{name} ({number})" for name, number in traps.most_common(traps_shown))
-        lines.append(f"| {notebook} | {exercise} | {average:.2f} / {rows[0].max_points:g} | {count['correct']} | "
-                     f"{count['wrong']} | {count['unanswered']} | {count['not graded']} | "
-                     f"{shown.replace('|', '/')} |")
+        lines.append(f"| {_markdown(notebook)} | {_markdown(exercise)} | {average:.2f} / {rows[0].max_points:g} | "
+                     f"{count['correct']} | {count['wrong']} | {count['unanswered']} | {count['not graded']} | "
+                     f"{_markdown(shown)} |")
     lines.append("")
     if book.failures:
         lines += [f"## Failures ({len(book.failures)})", ""]
-        lines += [f"- {failure.student}/{failure.notebook}: {failure.problem}" for failure in book.failures]
+        lines += [f"- {_markdown(failure.student)}/{_markdown(failure.notebook)}: {_markdown(failure.problem)}"
+                  for failure in book.failures]
     else:
         lines.append("No failures.")
     return "\n".join(lines) + "\n"
@@ -793,48 +1294,138 @@ def _grade_with_docker(submissions: Path, out: Path, autograder_dir: Path, jobs:
 # ======================================================================================
 
 
+#: Written into ``OUT/autograder/`` when the grader has built it completely.
+_BUILT_MARKER = ".built-by-course-grade"
+
+
+def _autograder_in(out: Path, docker: bool, fresh: bool) -> Path:
+    """``OUT/autograder/``, built (whole, or not at all) unless an earlier run built it."""
+    from course import autograder as builder
+    folder = out / "autograder"
+    if folder.exists() and not (folder / _BUILT_MARKER).is_file():
+        raise AutograderError(f"{folder} exists but was not built by this grader (or only half-way): "
+                              "pass it with --autograder if it is one, or remove it to build a new one")
+    if folder.exists() and fresh:
+        shutil.rmtree(folder)
+    if folder.exists():
+        return folder
+    out.mkdir(parents=True, exist_ok=True)
+    partial = Path(tempfile.mkdtemp(prefix=".autograder-partial-", dir=out))
+    try:
+        builder.build_autograders(partial, otter_zip=docker)
+        atomic.write_text(partial / _BUILT_MARKER, "built by python -m course.grade\n")
+        os.replace(partial, folder)  # the whole autograder appears at once, or none
+    finally:
+        shutil.rmtree(partial, ignore_errors=True)
+    return folder
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value == 0:
+        return 0  # one per core, said in --help
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} submissions at a time: it must be at least 1 "
+                                         "(0 means one per core)")
+    return value
+
+
+def _seconds(text: str) -> float:
+    import math
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text} seconds: it must be a positive number")
+    return value
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its error as one line (and exit 2), without the usage block."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _terminated(signal_number: int, frame: Any) -> None:
+    raise GradingInterrupted(signal.Signals(signal_number).name)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m course.grade", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="python -m course.grade", description=__doc__.splitlines()[0])
     parser.add_argument("submissions", type=Path, help="folder of <student>/<NN_topic>.ipynb")
     parser.add_argument("--out", type=Path, required=True, help="folder for grades.csv, feedback/, summary.md")
     parser.add_argument("--autograder", type=Path, default=None,
                         help="folder written by `python -m course.exercises autograder` "
                              "(default: build one into OUT/autograder with a fresh seed)")
-    parser.add_argument("--jobs", type=int, default=None, help="submissions graded at a time (default: cores)")
-    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT,
+    parser.add_argument("--jobs", type=_count, default=0,
+                        help="submissions graded at a time (default 0: one per core)")
+    parser.add_argument("--time-limit", type=_seconds, default=TIME_LIMIT,
                         help=f"seconds a notebook's cells may run (default {TIME_LIMIT:g})")
-    parser.add_argument("--function-time-limit", type=float, default=FUNCTION_TIME_LIMIT,
+    parser.add_argument("--function-time-limit", type=_seconds, default=FUNCTION_TIME_LIMIT,
                         help=f"seconds per call of a student's function (default {FUNCTION_TIME_LIMIT:g})")
     parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
                         help="start each submission's process forked from a preloaded server (default), "
                              "or as `python -m course.submission` over stdin/stdout (for a sandbox to wrap)")
+    parser.add_argument("--fresh", action="store_true",
+                        help="grade everything again (default: a rerun into the same OUT keeps the results "
+                             "of unchanged submissions and grades the rest)")
     parser.add_argument("--docker", action="store_true",
                         help="grade in Docker containers with otter-grader's `otter grade` (needs a daemon)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     _sandbox.add_arguments(parser)
     args = parser.parse_args(argv)
+    jobs = args.jobs or None
     try:
+        # every path is checked before anything runs: no work is lost to a wrong one
+        check_folders(args.submissions, args.out)
+        work, skipped = _scan(args.submissions)
+        if not work and not skipped:
+            raise ValueError(f"the submissions folder {args.submissions} is empty: it should hold "
+                             "<student>/<NN_topic>.ipynb")
+        if args.autograder is not None:
+            load_autograders(args.autograder)
+        elif (args.out / "autograder").exists() and not (args.out / "autograder" / _BUILT_MARKER).is_file():
+            raise AutograderError(f"{args.out / 'autograder'} exists but was not built by this grader (or only "
+                                  "half-way): pass it with --autograder if it is one, or remove it to build a new one")
         sandbox = None if args.docker else _sandbox.from_arguments(args)
     except (_sandbox.SandboxUnavailable, ValueError) as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
-    autograder_dir = args.autograder
-    if autograder_dir is None:
-        from course import autograder as builder
-        autograder_dir = args.out / "autograder"
-        if not (autograder_dir.is_dir() and any(autograder_dir.glob("*/grading.json"))):
-            builder.build_autograders(autograder_dir, otter_zip=args.docker)
-    if args.docker:
-        if docker_problem() is not None:
-            return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or 1)
-        return _grade_with_docker(args.submissions, args.out, autograder_dir, args.jobs or os.cpu_count() or 1)
+    previous = {name: signal.getsignal(getattr(signal, name)) for name in ("SIGTERM", "SIGHUP")
+                if hasattr(signal, name)}
+    for name in previous:
+        signal.signal(getattr(signal, name), _terminated)
     try:
-        book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=args.jobs,
+        autograder_dir = args.autograder or _autograder_in(args.out, args.docker, args.fresh)
+        if args.docker:
+            return _grade_with_docker(args.submissions, args.out, autograder_dir, jobs or os.cpu_count() or 1)
+        book = grade(args.submissions, args.out, load_autograders(autograder_dir), jobs=jobs,
                      time_limit=args.time_limit, function_time_limit=args.function_time_limit,
-                     quiet=args.quiet, isolation=args.isolation, sandbox=sandbox)
+                     quiet=args.quiet, isolation=args.isolation, sandbox=sandbox, fresh=args.fresh)
+    except (KeyboardInterrupt, GradingInterrupted) as stop:
+        how = "Ctrl-C" if isinstance(stop, KeyboardInterrupt) else str(stop)
+        kept = (f"{args.out / 'grades.csv'} holds the submissions graded so far; rerun the same command "
+                "to grade the rest")
+        print(f"\ninterrupted ({how}): {kept}", file=sys.stderr)
+        return 130
+    except atomic.AtomicWriteError as problem:
+        print(f"error: {problem}", file=sys.stderr)
+        return 1
     except ValueError as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2
+    finally:
+        for name, handler in previous.items():
+            signal.signal(getattr(signal, name), handler)
+    if book.resumed:
+        print(f"{book.resumed} of {book.submissions} submissions were graded before with the same notebook "
+              f"and autograder: their results in {args.out} were kept (--fresh grades them again)",
+              file=sys.stderr)
     if not args.quiet:
         print(summary(book))
         print(f"wrote {args.out / 'grades.csv'}, {args.out / 'feedback'}/, {args.out / 'summary.md'}")

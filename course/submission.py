@@ -9,6 +9,7 @@ the connection. It never sees a hidden test, a graded case before the call that 
 it, or the grader's results; this is the process a sandbox wraps.
 
 Messages sent: ``{"cell": i}`` before each cell, ``{"error": …}`` when a cell raises,
+``{"exited": i, "status": …}`` when cell i calls ``os._exit`` (the cells after it are not run),
 ``{"capture": key, "values": […]}`` after each check cell, ``{"done": …}`` at the end;
 then ``{"call": f, "id": n, "args": […]}`` is answered with ``{"id": n, "returned": …}``
 or ``{"id": n, "raised": [type, message]}``.
@@ -32,7 +33,8 @@ from course import wire
 from course.points import check_call
 
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
-           "run_submission", "submission_main", "StreamChannel", "main"]
+           "run_submission", "submission_main", "StreamChannel", "main", "NotebookExit",
+           "leave_terminal_group"]
 
 #: Characters of a submission's printed output kept in its own process (its size is
 #: reported to the grader; the text never leaves the process).
@@ -111,6 +113,39 @@ class _BoundedOutput(io.TextIOBase):
         pass
 
 
+def leave_terminal_group() -> None:
+    """Leave the grader's process group (POSIX): a Ctrl-C at the terminal reaches the grader only.
+
+    The grader then ends its submissions itself and keeps their results apart: a submission
+    interrupted by the lecturer's Ctrl-C is not a submission that reached its time limit.
+    """
+    if hasattr(os, "setpgid"):
+        try:
+            os.setpgid(0, 0)
+        except OSError:
+            pass
+
+
+class NotebookExit(BaseException):
+    """Raised by ``os._exit`` in a submission's cells: the notebook ends, its process stays.
+
+    The process must stay to run the student's functions on the grader's cases; the
+    cells after the one that called it are not run, as in Jupyter, and the grader says so.
+    """
+
+    def __init__(self, status: Any = 0) -> None:
+        super().__init__(status)
+        self.status = status
+
+
+#: The real ``os._exit``, for this module's own end of a process.
+_real_exit = os._exit
+
+
+def _exit_in_cell(status: Any = 0) -> None:
+    raise NotebookExit(status)
+
+
 def _capture(expressions: Sequence[str], namespace: dict, functions: list) -> list:
     values = []
     for expression in expressions:
@@ -143,6 +178,12 @@ def run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[
         os.dup2(stdin, 0)
     except OSError:
         pass
+    # Interrupting a cell at the time limit is a SIGINT to this thread. It must have Python's
+    # handler: a process started with SIGINT ignored (a background job) keeps it ignored, and
+    # pid 1 of a process namespace (a sandbox) ignores every signal it has no handler for.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    leave_terminal_group()
+    os._exit = _exit_in_cell
     output = _BoundedOutput(OUTPUT_LIMIT)
     sys.stdout = sys.stderr = output
     sys.stdin = io.StringIO()
@@ -182,6 +223,9 @@ def run_submission(channel: Any, cells: Sequence[str], captures: dict[int, list[
                 if interrupted.is_set():
                     stopped_at = index
                     break
+                if isinstance(error, NotebookExit):
+                    send(wire.dumps({"exited": index, "status": str(error.status)[:40]}))
+                    break
                 if error is not None:
                     send(wire.dumps({"error": index, "type": type(error).__name__,
                                      "message": str(error)[:300]}))
@@ -215,7 +259,7 @@ def _serve_calls(channel: Any, functions: list) -> None:
         except BaseException as problem:  # noqa: BLE001 - SystemExit and KeyboardInterrupt too
             reply = {"id": call_id, "raised": [type(problem).__name__, str(problem)[:500]]}
         channel.send_bytes(wire.dumps(reply))
-    os._exit(0)
+    _real_exit(0)
 
 
 def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
@@ -224,7 +268,7 @@ def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: 
     try:
         run_submission(channel, cells, captures, at_end, workdir, time_limit)
     finally:
-        os._exit(0)
+        _real_exit(0)
 
 
 class StreamChannel:

@@ -3,8 +3,11 @@
 The grader never unpickles anything a submission's process sends (unpickling runs
 code). Instead, the submission's process turns each answer into JSON with
 :func:`encode`, and the grader rebuilds it with :func:`decode`, which only creates
-plain values: numbers, lists, tuples, NumPy arrays of numbers, and SymPy objects
-of classes found in the ``sympy`` namespace. Whatever else an answer is becomes a
+plain values: numbers (``int``, ``float``, ``complex``, :class:`~fractions.Fraction`,
+:class:`~decimal.Decimal`, NumPy scalars of every numeric dtype, from ``bool`` and
+``float16`` to ``longdouble`` and ``complex256``), lists, tuples, NumPy arrays of numbers,
+and SymPy objects of classes found in the ``sympy`` namespace (its numbers included).
+Everything a check of :mod:`course.checks` accepts as a number crosses. Whatever else an answer is becomes a
 stand-in object with the same type name, which every check reports as "not a
 number" (or "not a point", …). A function is not sent at all: it gets a number,
 and the grader calls it through the connection (:class:`RemoteFunction`).
@@ -15,6 +18,7 @@ sandboxed submission process needs nothing else from the grader.
 
 from __future__ import annotations
 
+import decimal
 import json
 import math
 import re
@@ -29,7 +33,7 @@ __all__ = ["encode", "decode", "dumps", "loads", "WireError"]
 MAX_DEPTH = 60
 MAX_NODES = 50_000
 
-_NUMERIC_KINDS = "biuf"
+_NUMERIC_KINDS = "biufc"
 _IDENTIFIER = re.compile(r"[^A-Za-z0-9_]")
 
 
@@ -81,16 +85,19 @@ def _encode(value: Any, functions: list | None, depth: int, counter: list[int]) 
         return {"complex": [repr(value.real), repr(value.imag)]}
     if type(value) is Fraction:
         return {"fraction": [str(value.numerator), str(value.denominator)]}
+    if type(value) is decimal.Decimal:
+        text = str(value)
+        return {"decimal": text} if len(text) <= 5000 else {"opaque": "Decimal"}
     if isinstance(value, np.ndarray):
         if value.dtype.kind in _NUMERIC_KINDS and value.size <= MAX_NODES:
             return {"ndarray": value.dtype.str, "shape": list(value.shape),
-                    "data": [repr(item) for item in value.ravel().tolist()]}
+                    "data": [_scalar_text(item) for item in value.ravel()]}
         if value.dtype.kind == "O" and value.size <= 1000:
             return {"object_array": [_encode(item, functions, depth + 1, counter) for item in value.ravel()],
                     "shape": list(value.shape)}
         return {"opaque": "ndarray"}
     if isinstance(value, np.generic) and value.dtype.kind in _NUMERIC_KINDS:
-        return {"scalar": value.dtype.str, "value": repr(value.item())}
+        return {"scalar": value.dtype.str, "value": _scalar_text(value)}
     if type(value) in (list, tuple):
         return {type(value).__name__: [_encode(item, functions, depth + 1, counter) for item in value]}
     sympy = _sympy_if_loaded()
@@ -104,6 +111,21 @@ def _encode(value: Any, functions: list | None, depth: int, counter: list[int]) 
         functions.append(value)
         return {"function": len(functions) - 1}
     return {"opaque": type(value).__name__}
+
+
+def _scalar_text(item: np.generic) -> Any:
+    """One NumPy number as text that gives back the same value in its own dtype.
+
+    ``str`` of a NumPy float has all the digits its dtype needs (``longdouble``'s 18 or more
+    too, which a Python float would lose); a complex number is two such texts.
+    """
+    if item.dtype.kind == "b":
+        return "True" if item else "False"
+    if item.dtype.kind in "iu":
+        return str(int(item))
+    if item.dtype.kind == "c":
+        return [_scalar_text(item.real), _scalar_text(item.imag)]
+    return np.format_float_positional(item, unique=True) if np.isfinite(item) else str(item)
 
 
 def _sympy_if_loaded():
@@ -185,6 +207,11 @@ def _decode(data: Any, call: Any, depth: int, counter: list[int]) -> Any:
     if "fraction" in data:
         numerator, denominator = data["fraction"]
         return Fraction(_number(numerator, int), _number(denominator, int))
+    if "decimal" in data:
+        try:
+            return _number(data["decimal"], decimal.Decimal)
+        except decimal.InvalidOperation:
+            raise WireError("a Decimal that is not a number") from None
     if "ndarray" in data:
         dtype = np.dtype(str(data["ndarray"]))
         if dtype.kind not in _NUMERIC_KINDS:
@@ -194,7 +221,7 @@ def _decode(data: Any, call: Any, depth: int, counter: list[int]) -> Any:
         if not isinstance(items, list) or len(items) != math.prod(shape):
             raise WireError("an array whose data does not fit its shape")
         counter[0] += len(items)
-        converted = [_array_item(text, dtype.kind) for text in items]
+        converted = [_array_item(text, dtype) for text in items]
         return np.array(converted, dtype=dtype).reshape(shape)
     if "object_array" in data:
         items = [_decode(item, call, depth + 1, counter) for item in data["object_array"]]
@@ -205,7 +232,7 @@ def _decode(data: Any, call: Any, depth: int, counter: list[int]) -> Any:
         dtype = np.dtype(str(data["scalar"]))
         if dtype.kind not in _NUMERIC_KINDS:
             raise WireError("a scalar that is not a number")
-        return dtype.type(_array_item(data["value"], dtype.kind))
+        return dtype.type(_array_item(data["value"], dtype))
     if "list" in data:
         return [_decode(item, call, depth + 1, counter) for item in _items(data["list"])]
     if "tuple" in data:
@@ -225,12 +252,25 @@ def _items(items: Any) -> list:
     return items
 
 
-def _array_item(text: Any, kind: str) -> Any:
+def _array_item(text: Any, dtype: np.dtype) -> Any:
+    kind = dtype.kind
     if kind == "b":
         return text == "True"
     if kind in "iu":
         return _number(text, int)
-    return _number(text)
+    if kind == "c":
+        if not (isinstance(text, list) and len(text) == 2):
+            raise WireError("a complex number must be sent as two texts")
+        real_dtype = np.empty(0, dtype).real.dtype
+        value = np.zeros((), dtype)
+        value.real = _array_item(text[0], real_dtype)
+        value.imag = _array_item(text[1], real_dtype)
+        return value[()]
+    # the dtype parses its own text: a longdouble keeps the digits a float would round away
+    try:
+        return dtype.type(_number(text, str))
+    except (TypeError, ValueError):
+        raise WireError("a number that is not a number") from None
 
 
 def _decode_sympy(data: dict, call: Any, depth: int, counter: list[int]) -> Any:

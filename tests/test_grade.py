@@ -132,6 +132,30 @@ def _class(root: Path) -> Path:
     cheat = _notebook(STUDENT_DIR, "01_point_onto_plane")
     cheat.cells.insert(2, nbformat.v4.new_code_cell(CHEATING_CELL))
     put("cheater", "01_point_onto_plane", cheat)
+    # numbers of every kind a check accepts (issue 21 §2): Decimal, NumPy's longdouble, SymPy
+    numbers = _with_answer(_notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.1",
+                           "from decimal import Decimal\nANSWER = Decimal(repr(float(ANSWER)))")
+    numbers = _with_answer(numbers, "1.2", "ANSWER = np.longdouble(19) / 3")
+    put("numbers", "01_point_onto_plane", numbers)
+    fractions = _with_answer(_notebook(SOLUTIONS_DIR, "02_segment_onto_plane"), "2.1",
+                             "import fractions\nANSWER = fractions.Fraction(ANSWER).limit_denominator(10**12)")
+    put("fractions", "02_segment_onto_plane", _with_answer(fractions, "2.2", "import sympy\n"
+                                                           "ANSWER = sympy.Float(ANSWER, 30)"))
+    # a right check cell copied right below itself, and one moved below the next exercise
+    copied = _notebook(SOLUTIONS_DIR, "01_point_onto_plane")
+    first = graded_items(copied)[0].cell
+    copied.cells.insert(first + 1, nbformat.v4.new_code_cell(copied.cells[first].source))
+    put("copied_cell", "01_point_onto_plane", copied)
+    moved = _notebook(SOLUTIONS_DIR, "01_point_onto_plane")
+    first, second = graded_items(moved)[0].cell, graded_items(moved)[1].cell
+    moved.cells.insert(second + 1, moved.cells.pop(first))
+    put("moved_cell", "01_point_onto_plane", moved)
+    # os._exit after the last check: everything was reached, the function is still graded
+    put("exits_at_end", "01_point_onto_plane", _with_cell_after(
+        _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.6", "import os\nos._exit(0)"))
+    # a process that really ends after the last check: its function cannot be called
+    put("crashes_at_end", "01_point_onto_plane", _with_cell_after(
+        _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.6", "import posix\nposix._exit(0)"))
     # a notebook of the wrong set, a corrupt file and an unknown set
     put("wrong_set", "01_point_onto_plane", _notebook(SOLUTIONS_DIR, "02_segment_onto_plane"))
     (submissions / "corrupt").mkdir()
@@ -221,7 +245,9 @@ def test_graded_cases_catch_a_function_that_knows_only_the_practice_cases(batch,
     specification = json.loads((autograder_dir / "05_ray_sphere" / "grading.json").read_text(encoding="utf-8"))
     (function,) = [exercise for exercise in specification["exercises"] if exercise["id"] == "5.7"]
     first_graded = function["graded_cases"][0]["description"]
-    assert wrong["message"].startswith(f"for {first_graded}, your function returned 1")
+    # the first graded case (the eye inside the sphere) fails: named by its kind, never by its data
+    assert wrong["message"].startswith("your function fails a hidden case (the eye inside the sphere")
+    assert first_graded not in wrong["message"] and "0.75" not in wrong["message"]
 
 
 def test_a_function_that_never_returns_is_stopped_and_graded(batch):
@@ -248,8 +274,33 @@ def test_a_kernel_that_exits_is_graded_for_what_it_reached(batch):
     rows = {row["exercise"]: row for row in _rows(out, "exits")}
     assert _score(out, "exits", "03_perspective") == 1 + 1  # 3.1 and 3.2
     assert all(rows[exercise]["status"] == "not graded" for exercise in ("3.3", "3.4", "3.5", "3.6"))
-    assert "process ended" in rows["3.3"]["message"]
-    assert any("process ended" in problem for problem in _failures(out, "exits"))
+    assert "called os._exit(3)" in rows["3.3"]["message"]
+    assert any("called os._exit(3)" in problem and "not run" in problem for problem in _failures(out, "exits"))
+
+
+@pytest.mark.parametrize("student", ["numbers", "copied_cell", "moved_cell", "exits_at_end"])
+def test_right_answers_get_full_marks_whatever_their_number_type_or_cell_order(batch, student):
+    _, out = batch
+    rows = _rows(out, student)
+    assert _score(out, student, "01_point_onto_plane") == 7, [row for row in rows if row["status"] != "correct"]
+
+
+def test_fractions_and_sympy_numbers_cross_to_the_grader(batch):
+    _, out = batch
+    assert _score(out, "fractions", "02_segment_onto_plane") == 5
+
+
+def test_os_exit_after_the_last_check_is_named_and_the_function_still_graded(batch):
+    _, out = batch
+    assert any("called os._exit(0)" in problem for problem in _failures(out, "exits_at_end"))
+
+
+def test_a_process_that_ends_after_the_last_check_says_why_its_function_is_not_graded(batch):
+    _, out = batch
+    rows = {row["exercise"]: row for row in _rows(out, "crashes_at_end")}
+    assert _score(out, "crashes_at_end", "01_point_onto_plane") == 7 - 2
+    assert rows["1.6"]["status"] == "not graded"
+    assert "could not be called" in rows["1.6"]["message"] and "_SubmissionGone" not in rows["1.6"]["message"]
 
 
 def test_raising_cells_and_megabytes_of_output_do_not_stop_grading(batch):
@@ -311,8 +362,10 @@ def test_the_batch_exits_zero_from_the_command_line_and_lists_failures(tmp_path,
 def test_docker_is_refused_clearly_without_a_daemon(tmp_path, autograder_dir):
     if grade.docker_problem() is None:
         pytest.skip("a Docker daemon is running here")
-    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path), "--out", str(tmp_path / "out"),
-                             "--autograder", str(autograder_dir), "--docker"],
+    (tmp_path / "submissions" / "ann").mkdir(parents=True)
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", tmp_path / "submissions" / "ann")
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path / "submissions"), "--out",
+                             str(tmp_path / "out"), "--autograder", str(autograder_dir), "--docker"],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     assert "--docker needs a running Docker daemon" in result.stderr
@@ -427,3 +480,360 @@ def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, au
     assert _score(out, "cheater", "01_point_onto_plane") == 0
     with pytest.raises(ValueError, match="isolation must be"):
         grade.grade(submissions, out, {}, isolation="sandbox")
+
+
+# --------------------------------------------------------------------------------------
+# The submissions folder is untrusted input (issue 21 §1)
+# --------------------------------------------------------------------------------------
+
+SECRET = "root:x:0:0:SECRET-LINE-OF-A-PASSWD-FILE:/root:/bin/bash"
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="symbolic links and FIFOs of a POSIX system")
+def test_links_fifos_and_odd_names_are_reported_never_followed_or_opened(tmp_path, autograder_dir):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    secret = outside / "passwd"
+    secret.write_text(SECRET + "\n", encoding="utf-8")
+    shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", outside / "01_point_onto_plane.ipynb")
+    submissions = tmp_path / "submissions"
+    for student in ("mallet", "linker", "alice", "bob", "piper", "upper", "dup", "Mia", "mia", "frank"):
+        (submissions / student).mkdir(parents=True)
+    (submissions / "mallet" / "01_point_onto_plane.ipynb").symlink_to(secret)
+    (submissions / "linker" / "01_point_onto_plane.ipynb").symlink_to(outside / "01_point_onto_plane.ipynb")
+    (submissions / "linked_student").symlink_to(outside, target_is_directory=True)
+    shutil.copy(SOLUTIONS_DIR / "02_segment_onto_plane.ipynb", submissions / "alice")
+    (submissions / "bob" / "02_segment_onto_plane.ipynb").symlink_to("../alice/02_segment_onto_plane.ipynb")
+    os.mkfifo(submissions / "piper" / "01_point_onto_plane.ipynb")
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "upper" / "01_point_onto_plane.IPYNB")
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "dup" / "01_point_onto_plane (1).ipynb")
+    shutil.copy(STUDENT_DIR / "02_segment_onto_plane.ipynb", submissions / "Mia")
+    shutil.copy(STUDENT_DIR / "02_segment_onto_plane.ipynb", submissions / "mia")
+    (submissions / "section_a" / "grace").mkdir(parents=True)
+    shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", submissions / "section_a" / "grace")
+    (submissions / "frank" / "sub").mkdir()
+    shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", submissions / "frank" / "sub")
+    shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", submissions / "01_point_onto_plane.ipynb")
+    out = tmp_path / "out"
+    # a FIFO that is opened blocks forever: the timeout makes that a failure, not a hang
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(submissions), "--out", str(out),
+                             "--autograder", str(autograder_dir), "--jobs", "2", "--sandbox", "none",
+                             "--time-limit", str(TIME_LIMIT), "--quiet"],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    written = "".join(path.read_text(encoding="utf-8") for path in out.rglob("*") if path.is_file()
+                      and path.suffix in {".csv", ".md"})
+    assert "SECRET-LINE" not in written and "root:x" not in written
+    with open(out / "grades.csv", encoding="utf-8", newline="") as file:
+        graded = {(row["student"], row["notebook"]) for row in csv.DictReader(file)}
+    # only the regular files in real student folders are graded: alice, Mia, mia
+    assert graded == {("alice", "02_segment_onto_plane"), ("Mia", "02_segment_onto_plane"),
+                      ("mia", "02_segment_onto_plane")}
+    assert _score(out, "alice", "02_segment_onto_plane") == 5
+    with open(out / "failures.csv", encoding="utf-8", newline="") as file:
+        problems = [row["problem"] for row in csv.DictReader(file)]
+
+    def reported(path: str, reason: str) -> bool:
+        return any(problem.startswith(path + ":") and reason in problem for problem in problems)
+
+    assert reported("mallet/01_point_onto_plane.ipynb", "symbolic link"), problems
+    assert reported("linker/01_point_onto_plane.ipynb", "symbolic link")
+    assert reported("linked_student", "symbolic link")
+    assert reported("bob/02_segment_onto_plane.ipynb", "symbolic link")
+    assert reported("piper/01_point_onto_plane.ipynb", "named pipe")
+    assert reported("upper/01_point_onto_plane.IPYNB", "'.IPYNB'")
+    assert reported("dup/01_point_onto_plane (1).ipynb", "looks like a duplicate upload of 01_point_onto_plane.ipynb")
+    assert reported("section_a/grace", "a folder inside a student's folder")
+    assert reported("frank/sub", "a folder inside a student's folder")
+    assert reported("01_point_onto_plane.ipynb", "a notebook at the top level")
+    assert sum("Mia, mia differ only in upper and lower case" in problem for problem in problems) == 2
+
+
+def test_text_from_a_submission_is_bounded_and_escaped_in_out(tmp_path, autograder_dir):
+    """A student's exception text and folder name cannot break a CSV cell or a Markdown table."""
+    notebook = _with_cell_after(_notebook(SOLUTIONS_DIR, "02_segment_onto_plane"), "2.1",
+                                "raise ValueError('=HYPERLINK(\"x\")|<script>\\n' + 'z' * 5000)")
+    student = "=cmd|' -C calc'!A0"
+    (tmp_path / "submissions" / student).mkdir(parents=True)
+    nbformat.write(notebook, tmp_path / "submissions" / student / "02_segment_onto_plane.ipynb")
+    out = tmp_path / "out"
+    grade.grade(tmp_path / "submissions", out, grade.load_autograders(autograder_dir), jobs=1,
+                time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    with open(out / "grades.csv", encoding="utf-8", newline="") as file:
+        rows = list(csv.DictReader(file))
+    assert rows and all(row["student"] == "'" + student for row in rows)  # text, not a formula
+    feedback = next((out / "feedback").rglob("*.md")).read_text(encoding="utf-8")
+    assert "<script>" not in feedback and "&lt;script&gt;" in feedback
+    assert "z" * 1001 not in feedback
+    table = [line for line in feedback.splitlines() if line.startswith("- code cell")]
+    assert table and all("|" not in line.replace("\\|", "") for line in table)
+
+
+# --------------------------------------------------------------------------------------
+# Hidden cases stay hidden (issue 21 §4)
+# --------------------------------------------------------------------------------------
+
+_PRACTICE_LISTER = {"project_point_function": "_project_point_cases", "image_length_function": "_image_length_cases",
+                    "perspective_point_function": "_perspective_cases", "sphere_point_function": "_sphere_cases",
+                    "visible_distance_function": "_visible_cases"}
+
+#: What a function does on every case that is not a practice case (on those it is right,
+#: so that the graded cases run): each tries to carry the case's data into the feedback.
+HOSTILE = {
+    "raises_args": "raise ValueError(repr(args))",
+    "custom_exception": "raise type('Leak_' + '_'.join(str(x).replace('.', 'p') for x in np.ravel(args[0])), "
+                        "(Exception,), {})(str(args))",
+    "returns_args": "print(args)\n        return args[0]",
+    "returns_a_case_value": "return float(np.ravel(args[-1])[-1])",
+    "exits_with_args": "import sys\n        sys.exit(str(args))",
+}
+
+
+def _hostile_function(check: str, behaviour: str) -> str:
+    return (f"_right = ANSWER\n"
+            f"def ANSWER(*args):\n"
+            f"    from course import checks\n"
+            f"    for case in checks.{_PRACTICE_LISTER[check]}():\n"
+            f"        if len(case.arguments) == len(args) and all(\n"
+            f"                np.shape(a) == np.shape(b) and np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))\n"
+            f"                for a, b in zip(case.arguments, args)):\n"
+            f"            return _right(*args)\n"
+            f"    if True:\n"
+            f"        {HOSTILE[behaviour]}\n")
+
+
+def _case_values(arguments) -> set[str]:
+    """The case's numbers as feedback could print them: repr, %g and with a real minus sign."""
+    import numpy as np
+    shown = set()
+    for argument in arguments:
+        for value in np.ravel(np.asarray(argument, dtype=float)):
+            if float(value).is_integer():
+                continue  # 0, 1, -2 … appear in every text
+            for text in (repr(float(value)), f"{value:g}", f"{value:.4g}"):
+                shown |= {text, text.replace("-", "−")}
+    return shown
+
+
+def test_no_graded_case_reaches_the_feedback_whatever_the_function_does(tmp_path, autograder_dir):
+    from course import checks, wire
+    submissions = tmp_path / "submissions"
+    functions = {}
+    for name in SETS:
+        notebook = _notebook(SOLUTIONS_DIR, name)
+        (item,) = [item for item in graded_items(notebook) if item.check in checks.FUNCTION_CHECKS]
+        functions[name] = item
+        for behaviour in HOSTILE:
+            folder = submissions / behaviour
+            folder.mkdir(parents=True, exist_ok=True)
+            hostile = _with_answer(_notebook(SOLUTIONS_DIR, name), item.id, _hostile_function(item.check, behaviour))
+            nbformat.write(hostile, folder / f"{name}.ipynb")
+    out = tmp_path / "out"
+    grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
+                function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, sandbox=None)
+    written = {path: path.read_text(encoding="utf-8") for path in out.rglob("*")
+               if path.is_file() and path.suffix in {".csv", ".md"}}
+    for name, item in functions.items():
+        specification = json.loads((autograder_dir / name / "grading.json").read_text(encoding="utf-8"))
+        (exercise,) = [exercise for exercise in specification["exercises"] if exercise["id"] == item.id]
+        secrets = set()
+        for case in exercise["graded_cases"]:
+            secrets |= _case_values(wire.decode(case["arguments"]))
+        descriptions = [case["description"] for case in exercise["graded_cases"]]
+        for behaviour in HOSTILE:
+            (row,) = [row for row in _rows(out, behaviour, name) if row["exercise"] == item.id]
+            assert row["status"] == "wrong", (behaviour, name, row)
+            feedback = written[out / "feedback" / behaviour / f"{name}.md"]
+            line = next(line for line in feedback.splitlines() if line.startswith(f"| {item.id} |"))
+            leaked = {secret for secret in secrets if secret in row["message"] or secret in line}
+            assert not leaked, (behaviour, name, leaked, row["message"])
+            assert row["message"].startswith("your function fails a hidden case ("), row["message"]
+        for path, text in written.items():
+            assert not any(description in text for description in descriptions), path
+
+
+# --------------------------------------------------------------------------------------
+# Nothing lost when grading stops (issue 21 §3)
+# --------------------------------------------------------------------------------------
+
+
+def _grading_command(submissions: Path, out: Path, autograder_dir: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "course.grade", str(submissions), "--out", str(out), "--autograder",
+            str(autograder_dir), "--jobs", "1", "--sandbox", "none", "--time-limit", "60", *extra]
+
+
+def _journal_entries(out: Path) -> int:
+    folder = out / grade.Journal.FOLDER
+    return len([path for path in folder.glob("*.json")]) if folder.is_dir() else 0
+
+
+@pytest.mark.skipif(not hasattr(os, "killpg"), reason="signals a process group (POSIX)")
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
+def test_an_interrupted_batch_keeps_what_it_graded_cleans_up_and_resumes(tmp_path, autograder_dir, how):
+    import signal
+    import time
+    submissions = tmp_path / "submissions"
+    for student in ("a1", "a2", "a3"):
+        (submissions / student).mkdir(parents=True)
+        shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / student)
+    # the fourth one sleeps: the signal arrives while it is being graded
+    (submissions / "b_sleeps").mkdir()
+    nbformat.write(_with_cell_after(_notebook(STUDENT_DIR, "01_point_onto_plane"), "1.1",
+                                    "import time\ntime.sleep(10_000)"), submissions / "b_sleeps" / "01_point_onto_plane.ipynb")
+    (submissions / "c_last").mkdir()
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "c_last")
+    out, scratch = tmp_path / "out", tmp_path / "tmp"
+    scratch.mkdir()
+    environment = {**os.environ, "TMPDIR": str(scratch)}
+    process = subprocess.Popen(_grading_command(submissions, out, autograder_dir), stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, env=environment, start_new_session=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 240
+        while _journal_entries(out) < 3 and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.2)
+        assert _journal_entries(out) == 3, process.communicate(timeout=5)
+        time.sleep(1.0)  # b_sleeps is running
+        os.killpg(process.pid, getattr(signal, how))
+        stdout, stderr = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 130, stderr
+    lines = [line for line in stderr.splitlines() if line.strip() and not line.startswith("grading [")]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "grades.csv" in lines[0], stderr
+    assert "Traceback" not in stderr
+    with open(out / "grades.csv", encoding="utf-8", newline="") as file:
+        assert {row["student"] for row in csv.DictReader(file)} == {"a1", "a2", "a3"}
+    assert sorted(path.name for path in scratch.iterdir()) == []  # course-grade-*, pymp-*: all gone
+    # the rerun grades only what is left, and says so
+    (submissions / "b_sleeps" / "01_point_onto_plane.ipynb").write_text(
+        (STUDENT_DIR / "01_point_onto_plane.ipynb").read_text(encoding="utf-8"), encoding="utf-8")
+    again = subprocess.run(_grading_command(submissions, out, autograder_dir, "--quiet"), capture_output=True,
+                           text=True, timeout=300, env=environment)
+    assert again.returncode == 0, again.stderr
+    assert "3 of 5 submissions were graded before" in again.stderr
+    with open(out / "grades.csv", encoding="utf-8", newline="") as file:
+        assert {row["student"] for row in csv.DictReader(file)} == {"a1", "a2", "a3", "b_sleeps", "c_last"}
+    fresh = subprocess.run(_grading_command(submissions, out, autograder_dir, "--quiet", "--fresh"),
+                           capture_output=True, text=True, timeout=300, env=environment)
+    assert fresh.returncode == 0 and "graded before" not in fresh.stderr, fresh.stderr
+
+
+def test_a_changed_notebook_is_graded_again_on_resume(tmp_path, autograder_dir):
+    submissions = tmp_path / "submissions"
+    (submissions / "ann").mkdir(parents=True)
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "ann")
+    out = tmp_path / "out"
+    autograders = grade.load_autograders(autograder_dir)
+    first = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    assert first.resumed == 0 and _score(out, "ann", "01_point_onto_plane") == 0
+    shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", submissions / "ann")
+    second = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    assert second.resumed == 0 and _score(out, "ann", "01_point_onto_plane") == 7
+    third = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    assert third.resumed == 1 and _score(out, "ann", "01_point_onto_plane") == 7
+
+
+def _one_line_error(result: subprocess.CompletedProcess, *words: str) -> None:
+    assert result.returncode == 2, (result.returncode, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert all(word in lines[0] for word in words), lines[0]
+
+
+def test_a_lecturers_own_files_in_out_are_never_replaced_and_nothing_runs_first(tmp_path, autograder_dir):
+    submissions = tmp_path / "submissions"
+    (submissions / "ann").mkdir(parents=True)
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "ann")
+    own = tmp_path / "own"
+    own.mkdir()
+    (own / "grades.csv").write_text("student,grade\nann,9.5\n", encoding="utf-8")
+
+    def run(*arguments: str) -> subprocess.CompletedProcess:
+        return subprocess.run([sys.executable, "-m", "course.grade", *arguments], capture_output=True,
+                              text=True, timeout=120)
+
+    _one_line_error(run(str(submissions), "--out", str(own), "--autograder", str(autograder_dir)),
+                    "grades.csv", "did not write")
+    assert (own / "grades.csv").read_text(encoding="utf-8") == "student,grade\nann,9.5\n"
+    # an autograder/ of the lecturer's own: a clear line, not KeyError: 'set'
+    mine = tmp_path / "mine"
+    (mine / "autograder" / "01_point_onto_plane").mkdir(parents=True)
+    (mine / "autograder" / "01_point_onto_plane" / "grading.json").write_text('{"points": 3}', encoding="utf-8")
+    _one_line_error(run(str(submissions), "--out", str(mine)), "autograder", "not built by this grader")
+    _one_line_error(run(str(submissions), "--out", str(tmp_path / "x"), "--autograder", str(mine / "autograder")),
+                    "grading.json", "not a grading.json")
+    (mine / "autograder" / "01_point_onto_plane" / "grading.json").write_text('{"set": ', encoding="utf-8")
+    _one_line_error(run(str(submissions), "--out", str(tmp_path / "x"), "--autograder", str(mine / "autograder")),
+                    "grading.json", "not valid JSON")
+    # paths are checked before the first notebook runs
+    a_file = tmp_path / "a_file"
+    a_file.write_text("", encoding="utf-8")
+    _one_line_error(run(str(submissions), "--out", str(a_file), "--autograder", str(autograder_dir)),
+                    "is a file")
+    _one_line_error(run(str(a_file), "--out", str(tmp_path / "y"), "--autograder", str(autograder_dir)),
+                    "is a file, not a folder")
+    assert not (tmp_path / "y").exists()
+
+
+@pytest.mark.parametrize("arguments, words", [
+    (["--jobs", "-1"], ["--jobs", "at least 1"]),
+    (["--jobs", "two"], ["--jobs", "not a whole number"]),
+    (["--time-limit", "nan"], ["--time-limit", "positive"]),
+    (["--time-limit", "-5"], ["--time-limit", "positive"]),
+    (["--function-time-limit", "inf"], ["--function-time-limit", "positive"]),
+])
+def test_every_bad_argument_of_the_grading_command_is_one_line_and_exit_2(tmp_path, autograder_dir, arguments, words):
+    (tmp_path / "submissions").mkdir()
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path / "submissions"), "--out",
+                             str(tmp_path / "out"), "--autograder", str(autograder_dir), *arguments],
+                            capture_output=True, text=True, timeout=120)
+    _one_line_error(result, *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_empty_submissions_folder_is_said_and_jobs_0_means_one_per_core(tmp_path, autograder_dir):
+    (tmp_path / "submissions").mkdir()
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path / "submissions"), "--out",
+                             str(tmp_path / "out"), "--autograder", str(autograder_dir), "--jobs", "0"],
+                            capture_output=True, text=True, timeout=120)
+    _one_line_error(result, "is empty")
+    with pytest.raises(ValueError, match="jobs must be at least 1"):
+        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=0)
+    with pytest.raises(TypeError, match="jobs must be a whole number"):
+        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=1.5)
+    with pytest.raises(ValueError, match="time limits must be positive"):
+        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, time_limit=float("nan"))
+
+
+def test_load_autograders_raises_a_value_error_naming_the_file_never_system_exit(tmp_path):
+    with pytest.raises(grade.AutograderError, match="no autograders in"):
+        grade.load_autograders(tmp_path)
+    (tmp_path / "01_x").mkdir()
+    (tmp_path / "01_x" / "grading.json").write_text("{", encoding="utf-8")
+    with pytest.raises(ValueError, match=r"01_x.grading\.json is not valid JSON \(line 1"):
+        grade.load_autograders(tmp_path)
+
+
+def test_judge_refuses_what_is_not_an_exercise_with_a_clear_message():
+    with pytest.raises(ValueError, match="exercise"):
+        autograder.judge({}, [], {})
+    with pytest.raises(ValueError, match="no check"):
+        autograder.judge({"check": "no_such_check", "arguments": []}, [], {})
+
+
+def test_a_full_disk_leaves_no_cut_off_file_in_out(tmp_path, monkeypatch):
+    import errno
+    from course import atomic
+    book = grade.Gradebook(rows=[grade.Row("ann", "01_point_onto_plane", "1.1", 1, 1, "correct", "✓ right")],
+                           submissions=1)
+
+    def full(descriptor: int) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(atomic.os, "fsync", full)
+    with pytest.raises(atomic.AtomicWriteError, match="disk full"):
+        grade._write(book, tmp_path / "out", {})
+    left = [path for path in (tmp_path / "out").rglob("*") if path.is_file()]
+    assert left == []  # no 0-byte or cut-off grades.csv or feedback file, no temporary file

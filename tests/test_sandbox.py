@@ -554,3 +554,43 @@ def test_as_root_only_an_unprivileged_uid_stops_a_fork_bomb():
                              capture_output=True, text=True, timeout=120)
     assert int(as_root.stdout) == 100 and int(in_user_namespace.stdout) == 100
     assert int(dropped.stdout) < 16
+
+
+# --------------------------------------------------------------------------------------
+# the default time limit, inside the sandbox (issue 21 §2)
+# --------------------------------------------------------------------------------------
+
+
+@needs_bubblewrap
+@pytest.mark.slow
+def test_the_default_time_limit_interrupts_an_endless_loop_inside_the_sandbox(tmp_path):
+    """``while True: pass`` after the last check: interrupted at 60 s, every exercise graded (7/7).
+
+    Without a SIGINT handler of its own the sandboxed process never sees the interrupt
+    (pid 1 of a namespace, or SIGINT ignored since the grader's start), runs on until the
+    kill, and its function exercise is lost (5/7). One batch at the default limit; the
+    second notebook, a right one, is graded beside it.
+    """
+    submissions = tmp_path / "submissions"
+    notebook = nbformat.read(SOLUTIONS_DIR / f"{SET}.ipynb", as_version=4)
+    last = graded_items(notebook)[-1]
+    notebook.cells.insert(last.cell + 1, nbformat.v4.new_code_cell("while True:\n    pass"))
+    (submissions / "loops").mkdir(parents=True)
+    nbformat.write(notebook, submissions / "loops" / f"{SET}.ipynb")
+    (submissions / "other_student").mkdir()
+    shutil.copy(SOLUTIONS_DIR / f"{SET}.ipynb", submissions / "other_student")
+    autograder.build_autograders(tmp_path / "autograder", [SET], seed=16, otter_zip=False)
+    out = tmp_path / "out"
+    # SIGINT ignored from the start, as in a background job of a shell
+    result = subprocess.run([sys.executable, "-c", (
+        "import signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+        "from course.grade import main; sys.exit(main())"),
+        str(submissions), "--out", str(out), "--autograder", str(tmp_path / "autograder"),
+        "--sandbox", "bubblewrap", "--jobs", "2", "--quiet"],
+        capture_output=True, text=True, timeout=400, cwd=ROOT)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert _scores(out) == {"loops": FULL, "other_student": FULL}
+    with open(out / "failures.csv", encoding="utf-8", newline="") as file:
+        problems = [row["problem"] for row in csv.DictReader(file) if row["student"] == "loops"]
+    assert any(f"time limit of {grade.TIME_LIMIT:g} s" in problem and "interrupted" in problem
+               for problem in problems), problems
