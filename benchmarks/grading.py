@@ -27,6 +27,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 GOAL_PER_MINUTE = 60.0
+#: Issue 21's goal for the sandbox: this many notebooks a minute on 2 cores, within this ratio.
+SANDBOXED_GOAL_PER_MINUTE = 200.0
+SANDBOX_RATIO_GOAL = 1.2
 
 
 def _kernel_seconds(notebook_path: Path) -> tuple[float, float]:
@@ -118,6 +121,11 @@ def main(argv: list[str] | None = None) -> int:
               f"(median) {statistics.median(boxed_totals):.2f} s with the sandbox, of which start "
               f"{statistics.median(boxed_starts):.2f} s, against {statistics.median(plain_totals):.2f} s without "
               f"(ratio {statistics.median(boxed_totals) / max(statistics.median(plain_totals), 1e-6):.1f}×)")
+        boxed_per_minute = boxed.submissions / boxed.seconds * 60
+        print(f"side by side, one run: sandboxed {boxed_per_minute:.0f} notebooks/min, unsandboxed "
+              f"{per_minute:.0f} notebooks/min: unsandboxed / sandboxed = {per_minute / boxed_per_minute:.2f}× "
+              f"(goal: sandboxed ≥ {SANDBOXED_GOAL_PER_MINUTE:.0f}/min on 2 cores, within "
+              f"{SANDBOX_RATIO_GOAL:g}×)")
     return 0
 
 

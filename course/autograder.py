@@ -120,8 +120,8 @@ def _record(notebook: nbformat.NotebookNode, expressions: dict[str, list[str]]) 
     context = submission.process_context()
     student_end, grader_end = context.Pipe(duplex=True)
     with tempfile.TemporaryDirectory(prefix="course-record-") as workdir:
-        process = context.Process(target=submission.submission_main, daemon=True,
-                                  args=(student_end, cells, captures, [], workdir, 600.0))
+        process = context.Process(target=submission.start_job, daemon=True,
+                                  args=(student_end, submission.make_job(cells, captures, [], 600.0, workdir)))
         submission.start(process)
         student_end.close()
         recorded: dict[str, list] = {}

@@ -14,15 +14,25 @@ grader writes
   be graded fully (a corrupt file, a notebook of another set, a time limit, a
   process that ended);
 * ``OUT/summary.md``: per exercise the class average and how many students fell
-  into each trap (the same text is printed).
+  into each trap (the same text is printed);
+* ``OUT/.grading-journal/``: each submission's result, written as soon as it is graded
+  (:class:`Journal`): an interrupted batch (Ctrl-C, SIGTERM) writes everything finished and
+  exits 130, and a rerun into the same OUT grades only what is new or changed (``--fresh``:
+  everything).
+
+SUBMISSIONS is untrusted input: only regular files ``<student>/<NN_topic>.ipynb`` in real
+folders are graded; a symbolic link is never followed, a FIFO, device or socket never
+opened, and every other entry is a failures row naming its path and reason (:func:`_scan`).
+Text from a submission that reaches OUT is bounded and escaped for CSV and Markdown.
 
 How a submission is graded
 --------------------------
 Each submission runs in its own fresh process, in its own temporary folder, with
 its output discarded (:mod:`course.submission`). That process runs the notebook's
-code cells in order, each check cell without its check call, and right after a
-check cell sends the exercise's answer (the value of the name the autograder
-names, e.g. ``a_warm_up``) to the grader as plain data (:mod:`course.wire`). A separate grading
+code cells in order, each check cell without its check call, and right after an
+exercise's own check cell (found by the answer's name, :func:`_exercise_of`) sends the
+exercise's answer (the value of the name the autograder names, e.g. ``a_warm_up``) to the
+grader as plain data (:mod:`course.wire`). A separate grading
 process, which never runs student code, rebuilds the answer, takes the
 exercise's given data from the autograder (not from the submission), and calls
 the same check of :mod:`course.checks` a student sees in the notebook, so a ✗
@@ -30,7 +40,9 @@ comes with the same hint. A function answer stays in the submission's process:
 the grader calls it on the hidden cases through the connection, each call under
 :data:`FUNCTION_TIME_LIMIT`, and judges what comes back. After the practice
 cases of :mod:`course.checks`, a function is also run on the autograder's
-graded cases (fixed and seeded random ones), which students do not have.
+graded cases (fixed and seeded random ones), which students do not have; a failure there
+is reported by the case's kind and the hint only, never its data
+(:func:`course.autograder.judge`).
 
 Student code therefore cannot change its grade: replacing ``checks``' functions,
 writing ``grades.csv`` files or printing "TOTAL SCORE" happens in the
@@ -51,7 +63,8 @@ Limits
 Sandbox
 -------
 Where bubblewrap works (Linux), each submission's process is a fresh interpreter in a
-sandbox of its own instead (:mod:`course.sandbox`, ``--sandbox``): a read-only view of
+sandbox of its own instead (:mod:`course.sandbox`, ``--sandbox``; it wraps the command
+``python -m course.submission``, the same entry point every start uses): a read-only view of
 only the system, the interpreter and the package; an in-memory folder and ``/tmp``;
 no network; limits on memory, CPU time, processes and file size (``--memory-limit``
 etc.); its own process namespace, so nothing it started outlives it. Without
@@ -75,6 +88,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import re
 import shutil
@@ -526,7 +540,9 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
         reason = f"{_shown_path(student + '/' + path.name)}: not graded: {data}"
         return rows_all("not graded", reason), [Failure(student, name, reason)], "", None
     try:
-        notebook = nbformat.reads(data.decode("utf-8"), as_version=4)
+        text = data.decode("utf-8")
+        json.loads(text)  # its own error says where (nbformat's NotJSONError would quote the bytes)
+        notebook = nbformat.reads(text, as_version=4)
         cells, captures, at_end, found = _plan(notebook, autograder)
     except Exception as problem:  # noqa: BLE001 - any unreadable file
         reason = f"the file is not a readable notebook (.ipynb): {_why_unreadable(problem)}"
@@ -545,28 +561,32 @@ def _grade_one(context: Any, student: str, path: Path, autograders: dict, limits
     elif limits.get("isolation") == "subprocess":
         process = _SubprocessSubmission(student_end, cells, captures, at_end, workdir, limits["time"])
     else:
-        process = context.Process(target=submission.submission_main, daemon=True,
-                                  args=(student_end, cells, captures, at_end, workdir, limits["time"]))
+        process = context.Process(target=submission.start_job, daemon=True, args=(
+            student_end, submission.make_job(cells, captures, at_end, limits["time"], workdir)))
     grader = None
     launched = time.time()
     verdicts: dict[str, tuple[str, str]] = {}
     log: dict = {}
     active = limits.get("active", set())
     lock = limits.get("lock") or threading.Lock()
-    try:
-        if limits.get("stopping") is not None and limits["stopping"].is_set():
-            raise _Stopped
+    stopping = limits.get("stopping")
+
+    def start(child: Any) -> None:
+        # under the lock of _end_all: a process is either started and known, or never started
         with lock:
-            active.add(process)
-        submission.start(process)
+            if stopping is not None and stopping.is_set():
+                raise _Stopped
+            active.add(child)
+            submission.start(child)
+
+    try:
+        start(process)
         if not isinstance(process, _SubprocessSubmission):  # there the relay keeps it
             student_end.close()
         grader = context.Process(target=_grading_main, daemon=True,
                                  args=(grader_end, results_send, autograder, process.pid,
                                        limits["time"], limits["function"]))
-        with lock:
-            active.add(grader)
-        submission.start(grader)
+        start(grader)
         grader_end.close()
         results_send.close()
         # the grader's own limit: the cells' time, then every function call at its limit
@@ -635,8 +655,7 @@ class _SubprocessSubmission:
     def __init__(self, connection: Any, cells: Sequence[str], captures: dict, at_end: list,
                  workdir: str, time_limit: float) -> None:
         self.connection = connection
-        self.job = {"cells": list(cells), "captures": {str(index): items for index, items in captures.items()},
-                    "at_end": at_end, "workdir": workdir, "time_limit": time_limit}
+        self.job = submission.make_job(cells, captures, at_end, time_limit, workdir)
         self.workdir = workdir
         self.popen: subprocess.Popen | None = None
 
@@ -1036,15 +1055,17 @@ def _in_order(book: Gradebook, work: Sequence[tuple[str, Path]]) -> Gradebook:
 
 
 def _end_all(limits: dict) -> None:
-    """End every running submission's processes (their threads then return at once)."""
+    """End every running submission's processes (their threads then return at once).
+
+    Called after ``limits["stopping"]`` is set: under the lock no process starts any more.
+    """
     with limits["lock"]:
-        running = list(limits["active"])
-    for child in running:
-        try:
-            if child.is_alive():
-                child.kill()
-        except (OSError, ValueError, AttributeError):
-            pass
+        for child in list(limits["active"]):
+            try:
+                if child.is_alive():
+                    child.kill()
+            except (OSError, ValueError, AttributeError):
+                pass
 
 
 class GradingInterrupted(Exception):
@@ -1387,12 +1408,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not work and not skipped:
             raise ValueError(f"the submissions folder {args.submissions} is empty: it should hold "
                              "<student>/<NN_topic>.ipynb")
+        sandbox = None if args.docker else _sandbox.from_arguments(args)
         if args.autograder is not None:
             load_autograders(args.autograder)
         elif (args.out / "autograder").exists() and not (args.out / "autograder" / _BUILT_MARKER).is_file():
             raise AutograderError(f"{args.out / 'autograder'} exists but was not built by this grader (or only "
                                   "half-way): pass it with --autograder if it is one, or remove it to build a new one")
-        sandbox = None if args.docker else _sandbox.from_arguments(args)
     except (_sandbox.SandboxUnavailable, ValueError) as problem:
         print(f"error: {problem}", file=sys.stderr)
         return 2

@@ -117,21 +117,8 @@ class Limits:
 
 def apply_limits(limits: Limits) -> None:
     """Set ``limits`` on this process (POSIX only); children inherit them."""
-    import resource
-
-    def cap(kind: int, soft: int, hard: int | None = None) -> None:
-        hard = soft if hard is None else hard
-        _, current_hard = resource.getrlimit(kind)
-        if current_hard != resource.RLIM_INFINITY:
-            soft, hard = min(soft, current_hard), min(hard, current_hard)
-        resource.setrlimit(kind, (soft, hard))
-
-    cap(resource.RLIMIT_AS, int(limits.memory))
-    cpu = max(int(limits.cpu_seconds), 1)
-    cap(resource.RLIMIT_CPU, cpu, cpu + 5)
-    cap(resource.RLIMIT_NPROC, int(limits.processes))
-    cap(resource.RLIMIT_FSIZE, int(limits.file_size))
-    cap(resource.RLIMIT_CORE, 0)
+    from course import submission
+    submission.set_limits(asdict(limits))
 
 
 # ======================================================================================
@@ -325,7 +312,9 @@ class Sandbox:
                 environment[name] = os.environ[name]
         for name, value in environment.items():
             command += ["--setenv", name, value]
-        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.sandbox", str(channel_fd), _PLAN]
+        # the one way a submission's process starts (course.submission.main), wrapped
+        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.submission",
+                    "--channel-fd", str(channel_fd), "--job", _PLAN]
         return command
 
     def process(self, channel: Any, notebook: Path, cells: list[str], captures: dict, at_end: list,
@@ -335,9 +324,9 @@ class Sandbox:
         It behaves like the :class:`multiprocessing.Process` :mod:`course.grade` starts
         without a sandbox: ``start``, ``pid``, ``is_alive``, ``kill``, ``join``.
         """
+        from course import submission
         uid = self._take_uid()
-        plan = {"cells": list(cells), "captures": {str(key): value for key, value in captures.items()},
-                "at_end": at_end, "time_limit": time_limit, "limits": asdict(self.limits), "uid": uid}
+        plan = {**submission.make_job(cells, captures, at_end, time_limit), "limits": asdict(self.limits), "uid": uid}
         return SandboxedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
 
     def check(self, timeout: float = 120.0) -> str | None:
@@ -544,62 +533,3 @@ def from_arguments(args: argparse.Namespace) -> Sandbox | None:
     limits = Limits(memory=args.memory_limit, cpu_seconds=args.cpu_limit, processes=args.process_limit,
                     file_size=args.file_size_limit, scratch=args.scratch_limit)
     return choose(args.sandbox, limits, require=args.require_sandbox, first_uid=args.sandbox_uid)
-
-
-# ======================================================================================
-# Inside the sandbox
-# ======================================================================================
-
-
-def _drop_privileges(uid: int) -> None:
-    os.setgroups([])
-    os.setgid(uid)
-    os.setuid(uid)  # from root to another uid: every capability is gone too
-    if os.getuid() != uid or os.geteuid() != uid:
-        raise SystemExit("the sandbox could not drop root's rights")
-
-
-def _import_without_nbformat() -> None:
-    """Import :mod:`course.submission` (the submission's side of grading) without nbformat.
-
-    The coordinator reads notebooks with nbformat; the sandboxed process receives
-    its cells as data and never does, and importing nbformat (jsonschema and its
-    format checkers) costs seconds per submission. A placeholder stands in while
-    ``course.submission`` and ``course.points`` are imported, then is removed, so that a
-    student's own ``import nbformat`` gets the real one.
-    """
-    import types
-    placeholder = "nbformat" not in sys.modules
-    if placeholder:
-        sys.modules["nbformat"] = types.ModuleType("nbformat")
-    try:
-        import course.submission  # noqa: F401
-    finally:
-        if placeholder:
-            del sys.modules["nbformat"]
-
-
-def _child_main(argv: list[str]) -> None:
-    channel_fd, plan_path = int(argv[0]), argv[1]
-    with open(plan_path, encoding="utf-8") as file:
-        plan = json.load(file)
-    # what every submission uses, imported with the grader's rights before student code runs
-    import IPython.core.interactiveshell  # noqa: F401
-    import numpy  # noqa: F401
-    import sympy  # noqa: F401
-    _import_without_nbformat()
-    from multiprocessing.connection import Connection
-
-    from course import submission
-    if plan.get("uid") is not None:
-        _drop_privileges(int(plan["uid"]))
-    apply_limits(Limits(**plan["limits"]))
-    captures = {int(key): [(item[0], list(item[1])) for item in value]
-                for key, value in plan["captures"].items()}
-    at_end = [(item[0], list(item[1])) for item in plan["at_end"]]
-    submission.submission_main(Connection(channel_fd), plan["cells"], captures, at_end,
-                               os.getcwd(), float(plan["time_limit"]))
-
-
-if __name__ == "__main__":
-    _child_main(sys.argv[1:])

@@ -1,7 +1,8 @@
 """A submission's side of grading: run its cells in a fresh process, send only data.
 
-:mod:`course.grade` starts one process per submission with :func:`process_context` and
-:func:`submission_main`. That process runs the notebook's code cells in order, each check
+:mod:`course.grade` starts one process per submission: forked (:func:`process_context`), as
+the command :data:`COMMAND`, or that command inside a sandbox; each start hands the same job
+(:func:`make_job`) to the one entry point :func:`start_job`. That process runs the notebook's code cells in order, each check
 cell without its check call (:func:`without_check`), and right after each check cell
 sends the values of the exercise's answer names as plain data (:mod:`course.wire`).
 Then it answers the grader's calls of the student's functions until the grader closes
@@ -30,11 +31,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from course import wire
-from course.points import check_call
 
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
            "run_submission", "submission_main", "StreamChannel", "main", "NotebookExit",
-           "leave_terminal_group"]
+           "leave_terminal_group", "make_job", "start_job", "confine", "set_limits"]
 
 #: Characters of a submission's printed output kept in its own process (its size is
 #: reported to the grader; the text never leaves the process).
@@ -84,6 +84,7 @@ def start(process: Any) -> None:
 
 def without_check(source: str) -> str:
     """A check cell's code without its ``checks.<name>(…)`` call: the grader judges, not the cell."""
+    from course.points import check_call  # the grader's side only: a submission never imports nbformat
     call = check_call(source)
     if call is None:
         return source
@@ -262,13 +263,83 @@ def _serve_calls(channel: Any, functions: list) -> None:
     _real_exit(0)
 
 
-def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
-                    workdir: str, time_limit: float) -> None:
-    """The target of a submission's process: :func:`run_submission`, then the process ends."""
+def make_job(cells: Sequence[str], captures: dict[int, list], at_end: list, time_limit: float,
+             workdir: str | None = None) -> dict:
+    """A submission's job as plain data: the one thing every start of its process receives.
+
+    ``cells``: the code cells (check calls removed); ``captures[i]``: the (exercise, answer
+    names) to send after cell i; ``at_end``: those sent after the last cell; ``time_limit``:
+    seconds for all cells; ``workdir``: the folder to run in (default: the current one). A
+    sandbox adds ``limits`` and ``uid`` (:func:`confine`).
+    """
+    job: dict[str, Any] = {"cells": list(cells), "captures": {str(index): items for index, items in captures.items()},
+                           "at_end": list(at_end), "time_limit": float(time_limit)}
+    if workdir is not None:
+        job["workdir"] = str(workdir)
+    return job
+
+
+def set_limits(limits: dict) -> None:
+    """Resource limits on this process (POSIX), children included; see :class:`course.sandbox.Limits`."""
+    import resource
+
+    def cap(kind: int, soft: int, hard: int | None = None) -> None:
+        hard = soft if hard is None else hard
+        _, current_hard = resource.getrlimit(kind)
+        if current_hard != resource.RLIM_INFINITY:
+            soft, hard = min(soft, current_hard), min(hard, current_hard)
+        resource.setrlimit(kind, (soft, hard))
+
+    cap(resource.RLIMIT_AS, int(limits["memory"]))
+    cpu = max(int(limits["cpu_seconds"]), 1)
+    cap(resource.RLIMIT_CPU, cpu, cpu + 5)
+    cap(resource.RLIMIT_NPROC, int(limits["processes"]))
+    cap(resource.RLIMIT_FSIZE, int(limits["file_size"]))
+    cap(resource.RLIMIT_CORE, 0)
+
+
+def confine(uid: int | None, limits: dict | None) -> None:
+    """Drop to ``uid`` (the grader runs as root) and set ``limits``, before any student code runs.
+
+    What every submission uses is imported first, with the grader's rights (an unprivileged
+    uid may not be able to read every file of the installation).
+    """
+    import IPython.core.interactiveshell  # noqa: F401
+    import numpy  # noqa: F401
+    import sympy  # noqa: F401
+    if uid is not None:
+        os.setgroups([])
+        os.setgid(uid)
+        os.setuid(uid)  # from root to another uid: every capability is gone too
+        if os.getuid() != uid or os.geteuid() != uid:
+            raise SystemExit("the sandbox could not drop root's rights")
+    if limits:
+        set_limits(limits)
+
+
+def start_job(channel: Any, job: dict) -> None:
+    """The one start of a submission's process, however it was started; then the process ends.
+
+    Forked from the grading server (``course.grade``), started as the command
+    ``python -m course.submission`` (:func:`main`), or that same command inside a sandbox
+    (``course.sandbox`` wraps it and adds ``uid`` and ``limits`` to the job): all come here.
+    """
     try:
-        run_submission(channel, cells, captures, at_end, workdir, time_limit)
+        if job.get("uid") is not None or job.get("limits"):
+            confine(None if job.get("uid") is None else int(job["uid"]), job.get("limits"))
+        captures = {int(index): [(item[0], list(item[1])) for item in items]
+                    for index, items in job["captures"].items()}
+        at_end = [(item[0], list(item[1])) for item in job["at_end"]]
+        run_submission(channel, job["cells"], captures, at_end, job.get("workdir") or os.getcwd(),
+                       float(job["time_limit"]))
     finally:
         _real_exit(0)
+
+
+def submission_main(channel: Any, cells: Sequence[str], captures: dict, at_end: list,
+                    workdir: str, time_limit: float) -> None:
+    """:func:`start_job` of a job given by its parts (kept for callers of the earlier form)."""
+    start_job(channel, make_job(cells, captures, at_end, time_limit, workdir))
 
 
 class StreamChannel:
@@ -332,17 +403,31 @@ class StreamChannel:
             pass
 
 
-def main() -> None:
-    """``python -m course.submission``: read one job from stdin, run it, answer over stdout."""
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m course.submission [--channel-fd N --job FILE]``: one submission's process.
+
+    Without arguments the job is the first message on stdin and every message travels over
+    stdin and stdout (:class:`StreamChannel`). With ``--channel-fd`` the messages travel over
+    an inherited socket and the job is read from FILE: the form a sandbox starts.
+    """
+    import argparse
+    import json
+    parser = argparse.ArgumentParser(prog="python -m course.submission")
+    parser.add_argument("--channel-fd", type=int, default=None, help="an inherited socket for the messages")
+    parser.add_argument("--job", default=None, help="the job (JSON) when --channel-fd is given")
+    args = parser.parse_args(argv)
+    if args.channel_fd is not None:
+        from multiprocessing.connection import Connection
+        with open(args.job, encoding="utf-8") as file:
+            job = json.load(file)
+        start_job(Connection(args.channel_fd), job)
+        return
     # the channel keeps its own copies of stdin and stdout; run_submission then points
     # the standard streams at the null device, so nothing the notebook prints reaches them
     reading = os.fdopen(os.dup(0), "rb", buffering=0)
     writing = os.fdopen(os.dup(1), "wb")
     channel = StreamChannel(reading, writing)
-    job = wire.loads(channel.recv_bytes())
-    captures = {int(index): [tuple(item) for item in items] for index, items in job["captures"].items()}
-    at_end = [tuple(item) for item in job["at_end"]]
-    submission_main(channel, job["cells"], captures, at_end, job["workdir"], float(job["time_limit"]))
+    start_job(channel, wire.loads(channel.recv_bytes()))
 
 
 if __name__ == "__main__":

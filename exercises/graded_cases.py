@@ -142,5 +142,10 @@ GENERATORS = {
 
 def graded_cases(check: str, seed: int) -> list[tuple[tuple, str]]:
     """The graded cases of the function exercise checked by ``check``, for ``seed``."""
+    if check not in GENERATORS:
+        raise ValueError(f"{check!r} is not a function exercise with graded cases; those are "
+                         f"{', '.join(sorted(GENERATORS))}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"the seed of the graded cases must be a whole number ≥ 0, not {seed!r}")
     rng = np.random.default_rng([seed, sorted(GENERATORS).index(check)])
     return GENERATORS[check](rng)

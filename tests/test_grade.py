@@ -837,3 +837,11 @@ def test_a_full_disk_leaves_no_cut_off_file_in_out(tmp_path, monkeypatch):
         grade._write(book, tmp_path / "out", {})
     left = [path for path in (tmp_path / "out").rglob("*") if path.is_file()]
     assert left == []  # no 0-byte or cut-off grades.csv or feedback file, no temporary file
+
+
+@pytest.mark.parametrize("seed", [-1, "a", 1.5, True])
+def test_a_bad_seed_of_the_graded_cases_names_the_seed(tmp_path, seed):
+    with pytest.raises(ValueError, match="the seed of the graded cases"):
+        autograder.load_graded_cases().graded_cases("project_point_function", seed)
+    with pytest.raises(ValueError, match="the seed of the graded cases"):
+        autograder.build_autograders(tmp_path, ["01_point_onto_plane"], seed=seed, otter_zip=False)

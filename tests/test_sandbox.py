@@ -220,7 +220,7 @@ def _make_class(root: Path, port: int, students: list[str] | None = None) -> dic
     return paths
 
 
-_WRITTEN_BY_GRADER = ("grades.csv", "failures.csv", "summary.md", "feedback", "work")
+_WRITTEN_BY_GRADER = ("grades.csv", "failures.csv", "summary.md", "feedback", "work", grade.Journal.FOLDER)
 
 
 def _snapshot(root: Path) -> dict[str, str]:
@@ -417,8 +417,10 @@ def test_without_bubblewrap_a_required_sandbox_is_an_error(monkeypatch, mode, re
 def test_require_sandbox_refuses_on_the_command_line_without_bubblewrap(tmp_path):
     empty = tmp_path / "bin"
     empty.mkdir()  # a PATH on which there is no bwrap
-    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path), "--out", str(tmp_path / "out"),
-                             "--autograder", str(tmp_path), "--require-sandbox"],
+    (tmp_path / "submissions" / "ann").mkdir(parents=True)
+    shutil.copy(SOLUTIONS_DIR / f"{SET}.ipynb", tmp_path / "submissions" / "ann")
+    result = subprocess.run([sys.executable, "-m", "course.grade", str(tmp_path / "submissions"), "--out",
+                             str(tmp_path / "out"), "--autograder", str(tmp_path), "--require-sandbox"],
                             capture_output=True, text=True, timeout=120,
                             env={**os.environ, "PATH": str(empty), "PYTHONPATH": str(ROOT)})
     assert result.returncode == 2
