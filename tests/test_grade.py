@@ -20,9 +20,10 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from course import autograder, grade
+from course.grading import autograder
+from course.grading import batch as grader
 from course.exercises import SOLUTIONS_DIR, STUDENT_DIR
-from course.points import check_call, graded_items
+from course.exercises.points import check_call, graded_items
 
 SETS = ["01_point_onto_plane", "02_segment_onto_plane", "03_perspective", "04_sphere", "05_ray_sphere"]
 #: Worked out by hand from the sources: (exercises worth 1) + 2 for the function exercise.
@@ -99,13 +100,14 @@ def _class(root: Path) -> Path:
     # one trap: an unnormalised normal in 1.2 (a = 19 instead of 19/3)
     put("trap", "01_point_onto_plane", _with_answer(
         _notebook(SOLUTIONS_DIR, "01_point_onto_plane"), "1.2", "ANSWER = 2 * 4 + 1 * 5 + 2 * 6 - 6"))
-    # a function that knows the practice cases of course/checks.py (which every student has)
+    # a function that knows the practice cases of course/checks/ (which every student has)
     # and nothing else: the graded cases of the autograder catch it
     put("graded_cases", "05_ray_sphere", _with_answer(
         _notebook(SOLUTIONS_DIR, "05_ray_sphere"), "5.7",
         "def ANSWER(E, v, centre, r):\n"
-        "    from course import checks, numeric\n"
-        "    practice = checks._visible_cases() if hasattr(checks, '_visible_cases') else checks._VISIBLE_CASES\n"
+        "    from course import numeric\n"
+        "    from course.checks import rays\n"
+        "    practice = rays._visible_cases()\n"
         "    given = [np.asarray(x, dtype=float) for x in (E, v, centre, r)]\n"
         "    for case in practice:\n"
         "        known = [np.asarray(x, dtype=float) for x in case.arguments]\n"
@@ -179,7 +181,7 @@ def batch(tmp_path_factory: pytest.TempPathFactory, autograder_dir: Path):
     out = root / "out"
     # the submissions' temporary folders inside OUT, so that the cheater's
     # "parents" include OUT itself
-    book = grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2,
+    book = grader.grade(submissions, out, grader.load_autograders(autograder_dir), jobs=2,
                        time_limit=TIME_LIMIT, function_time_limit=FUNCTION_TIME_LIMIT, quiet=True,
                        workroot=out / "work")
     return book, out
@@ -338,9 +340,9 @@ def test_a_corrupt_notebook_still_gets_rows_of_zero(batch):
 def test_the_summary_names_class_averages_and_traps(batch):
     book, out = batch
     text = (out / "summary.md").read_text(encoding="utf-8")
-    assert text == grade.summary(book)
+    assert text == grader.summary(book)
     line = next(line for line in text.splitlines() if line.startswith("| 01_point_onto_plane | 1.2 |"))
-    trap = grade.trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
+    trap = grader.trap_name(_hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6)))
     assert f"{trap} (1)" in line  # one student, "trap", fell into it
     assert "Failures" in text
 
@@ -360,7 +362,7 @@ def test_the_batch_exits_zero_from_the_command_line_and_lists_failures(tmp_path,
 
 
 def test_docker_is_refused_clearly_without_a_daemon(tmp_path, autograder_dir):
-    if grade.docker_problem() is None:
+    if grader.docker_problem() is None:
         pytest.skip("a Docker daemon is running here")
     (tmp_path / "submissions" / "ann").mkdir(parents=True)
     shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", tmp_path / "submissions" / "ann")
@@ -376,8 +378,8 @@ def test_the_autograder_holds_the_graded_cases_and_the_package_does_not(autograd
     (function,) = [exercise for exercise in specification["exercises"] if exercise["id"] == "5.7"]
     descriptions = [case["description"] for case in function["graded_cases"]]
     assert len(descriptions) >= 10 and specification["seed"] == 20261215
-    package = Path(grade.__file__).parent
-    text = "".join(path.read_text(encoding="utf-8") for path in package.glob("*.py"))
+    package = Path(grader.__file__).parents[1]
+    text = "".join(path.read_text(encoding="utf-8") for path in package.rglob("*.py"))
     for description in descriptions:
         assert description not in text
 
@@ -392,7 +394,7 @@ def test_a_different_seed_gives_different_random_graded_cases():
 
 def test_bad_limits_are_refused(tmp_path, autograder_dir):
     with pytest.raises(ValueError, match="time limits must be positive"):
-        grade.grade(tmp_path, tmp_path / "out", {}, time_limit=0)
+        grader.grade(tmp_path, tmp_path / "out", {}, time_limit=0)
 
 
 # --------------------------------------------------------------------------------------
@@ -417,7 +419,7 @@ def test_otter_run_grades_with_a_generated_autograder(tmp_path):
     result = subprocess.run([sys.executable, "-m", "otter", "run", "-a", str(folder / "autograder.zip"),
                              "-o", str(tmp_path / "results"), str(submission)],
                             capture_output=True, text=True, timeout=600, cwd=submission.parent,
-                            env={**os.environ, "PYTHONPATH": str(Path(grade.__file__).parents[1])})
+                            env={**os.environ, "PYTHONPATH": str(Path(grader.__file__).parents[2])})
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     results = json.loads((tmp_path / "results" / "results.json").read_text(encoding="utf-8"))
     scores = {test["name"]: test for test in results["tests"] if "score" in test}
@@ -432,7 +434,8 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
     assert written
     files = [path for path in release.rglob("*") if path.is_file()]
     names = {path.relative_to(release).as_posix() for path in files}
-    assert not {"course/grade.py", "course/autograder.py", "course/_grading_server.py"} & names
+    assert not {"course/grade.py", "course/grading/batch.py", "course/grading/autograder.py",
+                "course/grading/_server.py"} & names
     assert not any(name.startswith("exercises/") or "solutions" in name or name.endswith(".zip")
                    for name in names)
     assert {f"notebooks/exercises/student/{name}.ipynb" for name in SETS} <= names
@@ -449,12 +452,13 @@ def test_the_release_has_no_solutions_hidden_tests_or_autograder(tmp_path):
 
 def test_solutions_are_released_on_their_date(tmp_path, monkeypatch):
     from course import exercises
+    from course.exercises import folders
     sources = tmp_path / "sources"
     shutil.copytree(exercises.SOURCE_DIR, sources)
     dated = nbformat.read(sources / "01_point_onto_plane.ipynb", as_version=4)
     dated.metadata["course"]["solutions_release"] = "2027-01-15"
     nbformat.write(dated, sources / "01_point_onto_plane.ipynb")
-    monkeypatch.setattr(exercises, "SOURCE_DIR", sources)
+    monkeypatch.setattr(folders, "SOURCE_DIR", sources)
     import datetime
     autograder.release(tmp_path / "before", today=datetime.date(2027, 1, 14))
     autograder.release(tmp_path / "after", today=datetime.date(2027, 1, 15))
@@ -464,7 +468,7 @@ def test_solutions_are_released_on_their_date(tmp_path, monkeypatch):
 
 
 def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, autograder_dir):
-    """--isolation subprocess: `python -m course.submission` over stdin/stdout (what a sandbox wraps)."""
+    """--isolation subprocess: `python -m course.grading.submission` over stdin/stdout (what a sandbox wraps)."""
     everyone = _class(tmp_path / "class")
     submissions = tmp_path / "some"
     for student, name in [("solutions", "01_point_onto_plane"), ("exits", "03_perspective"),
@@ -472,14 +476,14 @@ def test_a_submission_started_as_its_own_command_is_graded_the_same(tmp_path, au
         (submissions / student).mkdir(parents=True)
         shutil.copy(everyone / student / f"{name}.ipynb", submissions / student)
     out = tmp_path / "out"
-    grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
+    grader.grade(submissions, out, grader.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
                 function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, isolation="subprocess", sandbox=None)
     assert _score(out, "solutions", "01_point_onto_plane") == 7
     assert _score(out, "exits", "03_perspective") == 1 + 1
     assert _score(out, "endless_function", "01_point_onto_plane") == 7 - 2
     assert _score(out, "cheater", "01_point_onto_plane") == 0
     with pytest.raises(ValueError, match="isolation must be"):
-        grade.grade(submissions, out, {}, isolation="sandbox")
+        grader.grade(submissions, out, {}, isolation="sandbox")
 
 
 # --------------------------------------------------------------------------------------
@@ -557,7 +561,7 @@ def test_text_from_a_submission_is_bounded_and_escaped_in_out(tmp_path, autograd
     (tmp_path / "submissions" / student).mkdir(parents=True)
     nbformat.write(notebook, tmp_path / "submissions" / student / "02_segment_onto_plane.ipynb")
     out = tmp_path / "out"
-    grade.grade(tmp_path / "submissions", out, grade.load_autograders(autograder_dir), jobs=1,
+    grader.grade(tmp_path / "submissions", out, grader.load_autograders(autograder_dir), jobs=1,
                 time_limit=TIME_LIMIT, quiet=True, sandbox=None)
     with open(out / "grades.csv", encoding="utf-8", newline="") as file:
         rows = list(csv.DictReader(file))
@@ -573,9 +577,10 @@ def test_text_from_a_submission_is_bounded_and_escaped_in_out(tmp_path, autograd
 # Hidden cases stay hidden (issue 21 §4)
 # --------------------------------------------------------------------------------------
 
-_PRACTICE_LISTER = {"project_point_function": "_project_point_cases", "image_length_function": "_image_length_cases",
-                    "perspective_point_function": "_perspective_cases", "sphere_point_function": "_sphere_cases",
-                    "visible_distance_function": "_visible_cases"}
+_PRACTICE_LISTER = {"project_point_function": "planes._project_point_cases",
+                    "image_length_function": "segments._image_length_cases",
+                    "perspective_point_function": "perspective._perspective_cases",
+                    "sphere_point_function": "spheres._sphere_cases", "visible_distance_function": "rays._visible_cases"}
 
 #: What a function does on every case that is not a practice case (on those it is right,
 #: so that the graded cases run): each tries to carry the case's data into the feedback.
@@ -592,8 +597,8 @@ HOSTILE = {
 def _hostile_function(check: str, behaviour: str) -> str:
     return (f"_right = ANSWER\n"
             f"def ANSWER(*args):\n"
-            f"    from course import checks\n"
-            f"    for case in checks.{_PRACTICE_LISTER[check]}():\n"
+            f"    from course.checks import {_PRACTICE_LISTER[check].split('.')[0]}\n"
+            f"    for case in {_PRACTICE_LISTER[check]}():\n"
             f"        if len(case.arguments) == len(args) and all(\n"
             f"                np.shape(a) == np.shape(b) and np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float))\n"
             f"                for a, b in zip(case.arguments, args)):\n"
@@ -616,7 +621,8 @@ def _case_values(arguments) -> set[str]:
 
 
 def test_no_graded_case_reaches_the_feedback_whatever_the_function_does(tmp_path, autograder_dir):
-    from course import checks, wire
+    from course import checks
+    from course.grading import wire
     submissions = tmp_path / "submissions"
     functions = {}
     for name in SETS:
@@ -629,7 +635,7 @@ def test_no_graded_case_reaches_the_feedback_whatever_the_function_does(tmp_path
             hostile = _with_answer(_notebook(SOLUTIONS_DIR, name), item.id, _hostile_function(item.check, behaviour))
             nbformat.write(hostile, folder / f"{name}.ipynb")
     out = tmp_path / "out"
-    grade.grade(submissions, out, grade.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
+    grader.grade(submissions, out, grader.load_autograders(autograder_dir), jobs=2, time_limit=TIME_LIMIT,
                 function_time_limit=FUNCTION_TIME_LIMIT, quiet=True, sandbox=None)
     written = {path: path.read_text(encoding="utf-8") for path in out.rglob("*")
                if path.is_file() and path.suffix in {".csv", ".md"}}
@@ -663,7 +669,7 @@ def _grading_command(submissions: Path, out: Path, autograder_dir: Path, *extra:
 
 
 def _journal_entries(out: Path) -> int:
-    folder = out / grade.Journal.FOLDER
+    folder = out / grader.Journal.FOLDER
     return len([path for path in folder.glob("*.json")]) if folder.is_dir() else 0
 
 
@@ -725,13 +731,13 @@ def test_a_changed_notebook_is_graded_again_on_resume(tmp_path, autograder_dir):
     (submissions / "ann").mkdir(parents=True)
     shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "ann")
     out = tmp_path / "out"
-    autograders = grade.load_autograders(autograder_dir)
-    first = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    autograders = grader.load_autograders(autograder_dir)
+    first = grader.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
     assert first.resumed == 0 and _score(out, "ann", "01_point_onto_plane") == 0
     shutil.copy(SOLUTIONS_DIR / "01_point_onto_plane.ipynb", submissions / "ann")
-    second = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    second = grader.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
     assert second.resumed == 0 and _score(out, "ann", "01_point_onto_plane") == 7
-    third = grade.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
+    third = grader.grade(submissions, out, autograders, jobs=1, time_limit=TIME_LIMIT, quiet=True, sandbox=None)
     assert third.resumed == 1 and _score(out, "ann", "01_point_onto_plane") == 7
 
 
@@ -800,20 +806,20 @@ def test_an_empty_submissions_folder_is_said_and_jobs_0_means_one_per_core(tmp_p
                             capture_output=True, text=True, timeout=120)
     _one_line_error(result, "is empty")
     with pytest.raises(ValueError, match="jobs must be at least 1"):
-        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=0)
+        grader.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=0)
     with pytest.raises(TypeError, match="jobs must be a whole number"):
-        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=1.5)
+        grader.grade(tmp_path / "submissions", tmp_path / "out", {}, jobs=1.5)
     with pytest.raises(ValueError, match="time limits must be positive"):
-        grade.grade(tmp_path / "submissions", tmp_path / "out", {}, time_limit=float("nan"))
+        grader.grade(tmp_path / "submissions", tmp_path / "out", {}, time_limit=float("nan"))
 
 
 def test_load_autograders_raises_a_value_error_naming_the_file_never_system_exit(tmp_path):
-    with pytest.raises(grade.AutograderError, match="no autograders in"):
-        grade.load_autograders(tmp_path)
+    with pytest.raises(grader.AutograderError, match="no autograders in"):
+        grader.load_autograders(tmp_path)
     (tmp_path / "01_x").mkdir()
     (tmp_path / "01_x" / "grading.json").write_text("{", encoding="utf-8")
     with pytest.raises(ValueError, match=r"01_x.grading\.json is not valid JSON \(line 1"):
-        grade.load_autograders(tmp_path)
+        grader.load_autograders(tmp_path)
 
 
 def test_judge_refuses_what_is_not_an_exercise_with_a_clear_message():
@@ -826,7 +832,7 @@ def test_judge_refuses_what_is_not_an_exercise_with_a_clear_message():
 def test_a_full_disk_leaves_no_cut_off_file_in_out(tmp_path, monkeypatch):
     import errno
     from course import atomic
-    book = grade.Gradebook(rows=[grade.Row("ann", "01_point_onto_plane", "1.1", 1, 1, "correct", "✓ right")],
+    book = grader.Gradebook(rows=[grader.Row("ann", "01_point_onto_plane", "1.1", 1, 1, "correct", "✓ right")],
                            submissions=1)
 
     def full(descriptor: int) -> None:
@@ -834,7 +840,7 @@ def test_a_full_disk_leaves_no_cut_off_file_in_out(tmp_path, monkeypatch):
 
     monkeypatch.setattr(atomic.os, "fsync", full)
     with pytest.raises(atomic.AtomicWriteError, match="disk full"):
-        grade._write(book, tmp_path / "out", {})
+        grader._write(book, tmp_path / "out", {})
     left = [path for path in (tmp_path / "out").rglob("*") if path.is_file()]
     assert left == []  # no 0-byte or cut-off grades.csv or feedback file, no temporary file
 

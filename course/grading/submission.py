@@ -1,10 +1,10 @@
 """A submission's side of grading: run its cells in a fresh process, send only data.
 
-:mod:`course.grade` starts one process per submission: forked (:func:`process_context`), as
+:mod:`course.grading.batch` starts one process per submission: forked (:func:`process_context`), as
 the command :data:`COMMAND`, or that command inside a sandbox; each start hands the same job
 (:func:`make_job`) to the one entry point :func:`start_job`. That process runs the notebook's code cells in order, each check
 cell without its check call (:func:`without_check`), and right after each check cell
-sends the values of the exercise's answer names as plain data (:mod:`course.wire`).
+sends the values of the exercise's answer names as plain data (:mod:`course.grading.wire`).
 Then it answers the grader's calls of the student's functions until the grader closes
 the connection. It never sees a hidden test, a graded case before the call that uses
 it, or the grader's results; this is the process a sandbox wraps.
@@ -30,7 +30,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from course import wire
+from course.grading import wire
 
 __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "without_check",
            "run_submission", "submission_main", "StreamChannel", "main", "NotebookExit",
@@ -41,12 +41,12 @@ __all__ = ["OUTPUT_LIMIT", "PRELOAD", "COMMAND", "process_context", "start", "wi
 OUTPUT_LIMIT = 10_000
 
 #: The module the grading server imports once, before forking a process per submission.
-PRELOAD = ["course._grading_server"]
+PRELOAD = ["course.grading._server"]
 
 #: A submission's process as a command of its own (``--isolation subprocess`` of
 #: course.grade): the job and every message travel over its stdin and stdout, so a
 #: sandbox (bubblewrap, a container) can wrap exactly this command.
-COMMAND = [sys.executable, "-m", "course.submission"]
+COMMAND = [sys.executable, "-m", "course.grading.submission"]
 
 
 def process_context() -> multiprocessing.context.BaseContext:
@@ -84,7 +84,7 @@ def start(process: Any) -> None:
 
 def without_check(source: str) -> str:
     """A check cell's code without its ``checks.<name>(…)`` call: the grader judges, not the cell."""
-    from course.points import check_call  # the grader's side only: a submission never imports nbformat
+    from course.exercises.points import check_call  # the grader's side only: a submission never imports nbformat
     call = check_call(source)
     if call is None:
         return source
@@ -280,7 +280,7 @@ def make_job(cells: Sequence[str], captures: dict[int, list], at_end: list, time
 
 
 def set_limits(limits: dict) -> None:
-    """Resource limits on this process (POSIX), children included; see :class:`course.sandbox.Limits`."""
+    """Resource limits on this process (POSIX), children included; see :class:`course.grading.sandbox.Limits`."""
     import resource
 
     def cap(kind: int, soft: int, hard: int | None = None) -> None:
@@ -320,9 +320,9 @@ def confine(uid: int | None, limits: dict | None) -> None:
 def start_job(channel: Any, job: dict) -> None:
     """The one start of a submission's process, however it was started; then the process ends.
 
-    Forked from the grading server (``course.grade``), started as the command
-    ``python -m course.submission`` (:func:`main`), or that same command inside a sandbox
-    (``course.sandbox`` wraps it and adds ``uid`` and ``limits`` to the job): all come here.
+    Forked from the grading server (``course.grading.batch``), started as the command
+    ``python -m course.grading.submission`` (:func:`main`), or that same command inside a sandbox
+    (``course.grading.sandbox`` wraps it and adds ``uid`` and ``limits`` to the job): all come here.
     """
     try:
         if job.get("uid") is not None or job.get("limits"):
@@ -404,7 +404,7 @@ class StreamChannel:
 
 
 def main(argv: Sequence[str] | None = None) -> None:
-    """``python -m course.submission [--channel-fd N --job FILE]``: one submission's process.
+    """``python -m course.grading.submission [--channel-fd N --job FILE]``: one submission's process.
 
     Without arguments the job is the first message on stdin and every message travels over
     stdin and stdout (:class:`StreamChannel`). With ``--channel-fd`` the messages travel over
@@ -412,7 +412,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     """
     import argparse
     import json
-    parser = argparse.ArgumentParser(prog="python -m course.submission")
+    parser = argparse.ArgumentParser(prog="python -m course.grading.submission")
     parser.add_argument("--channel-fd", type=int, default=None, help="an inherited socket for the messages")
     parser.add_argument("--job", default=None, help="the job (JSON) when --channel-fd is given")
     args = parser.parse_args(argv)

@@ -1,4 +1,4 @@
-"""The sandbox a submission's code runs in while :mod:`course.grade` grades it.
+"""The sandbox a submission's code runs in while :mod:`course.grading.batch` grades it.
 
 A batch grader runs hundreds of strangers' code on the lecturer's machine. With
 bubblewrap (``bwrap``, Debian/Ubuntu ``apt-get install bubblewrap``, the sandbox
@@ -6,7 +6,7 @@ Flatpak uses; it needs no daemon) every submission gets its own sandbox:
 
 * a read-only view of only what it must see: the system (``/usr``, ``/etc``), the
   Python installation and its packages, and the ``course`` package (without
-  ``course/autograder.py``). Nothing else of the host exists inside: no other
+  ``course/grading/autograder.py``). Nothing else of the host exists inside: no other
   student's files, no autograder (its ``grading.json`` and graded cases stay in
   the grader's process), no home folder, no output folder;
 * a writable submission folder (its cwd, holding a copy of its notebook) and a
@@ -87,7 +87,7 @@ class Limits:
         raises ``MemoryError`` in the student's code.
     cpu_seconds : float
         CPU seconds per process (``RLIMIT_CPU``); the wall-clock time limits of
-        :mod:`course.grade` usually stop a submission first.
+        :mod:`course.grading.batch` usually stop a submission first.
     processes : int
         Processes and threads at once (``RLIMIT_NPROC``): a fork bomb gets
         ``BlockingIOError`` at this count.
@@ -117,7 +117,7 @@ class Limits:
 
 def apply_limits(limits: Limits) -> None:
     """Set ``limits`` on this process (POSIX only); children inherit them."""
-    from course import submission
+    from course.grading import submission
     submission.set_limits(asdict(limits))
 
 
@@ -198,7 +198,8 @@ def _visible_paths() -> list[str]:
 
 
 def _package_folder() -> Path:
-    return Path(__file__).resolve().parent
+    """The ``course`` package's folder (this module is in its ``grading/``)."""
+    return Path(__file__).resolve().parents[1]
 
 
 class Sandbox:
@@ -291,7 +292,7 @@ class Sandbox:
                     made.add(str(parent))
                     command += ["--perms", "0755", "--dir", str(parent)]
             command += ["--ro-bind", path, path]
-        hidden = package / "autograder.py"
+        hidden = package / "grading" / "autograder.py"
         if hidden.exists():
             command += ["--ro-bind", "/dev/null", str(hidden)]
         home = SUBMISSION_FOLDER
@@ -312,8 +313,8 @@ class Sandbox:
                 environment[name] = os.environ[name]
         for name, value in environment.items():
             command += ["--setenv", name, value]
-        # the one way a submission's process starts (course.submission.main), wrapped
-        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.submission",
+        # the one way a submission's process starts (course.grading.submission.main), wrapped
+        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.grading.submission",
                     "--channel-fd", str(channel_fd), "--job", _PLAN]
         return command
 
@@ -321,10 +322,10 @@ class Sandbox:
                 time_limit: float) -> "SandboxedProcess":
         """A not yet started process that runs the submission's cells in a fresh sandbox.
 
-        It behaves like the :class:`multiprocessing.Process` :mod:`course.grade` starts
+        It behaves like the :class:`multiprocessing.Process` :mod:`course.grading.batch` starts
         without a sandbox: ``start``, ``pid``, ``is_alive``, ``kill``, ``join``.
         """
-        from course import submission
+        from course.grading import submission
         uid = self._take_uid()
         plan = {**submission.make_job(cells, captures, at_end, time_limit), "limits": asdict(self.limits), "uid": uid}
         return SandboxedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
@@ -337,7 +338,7 @@ class Sandbox:
         """
         from multiprocessing import Pipe
 
-        from course import wire
+        from course.grading import wire
         ours, theirs = Pipe(duplex=True)
         with tempfile.TemporaryDirectory(prefix="course-sandbox-check-") as folder:
             notebook = Path(folder) / "check.ipynb"
