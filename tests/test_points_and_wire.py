@@ -105,3 +105,28 @@ def test_unpicklable_bytes_are_not_a_message():
     import pickle
     with pytest.raises(wire.WireError):
         wire.loads(pickle.dumps(object()))
+
+
+#: Every numeric NumPy scalar type a check accepts (kinds b, i, u, f, c).
+NUMERIC_DTYPES = [np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64,
+                  np.float16, np.float32, np.float64, np.longdouble, np.complex64, np.complex128, np.clongdouble]
+
+
+@pytest.mark.parametrize("dtype", NUMERIC_DTYPES, ids=lambda dtype: dtype.__name__)
+def test_every_numeric_numpy_dtype_crosses_the_wire_with_its_value_and_dtype(dtype):
+    value = dtype(True) if dtype is np.bool_ else (dtype(1) / dtype(3) if np.dtype(dtype).kind in "fc" else dtype(7))
+    if np.dtype(dtype).kind == "c":
+        value = value + dtype(2j) / dtype(7)
+    array = np.array([value, value * 2 if dtype is not np.bool_ else value], dtype=dtype)
+    for sent in (value, array):
+        back = wire.decode(wire.loads(wire.dumps(wire.encode(sent))))
+        assert np.asarray(back).dtype == np.asarray(sent).dtype or dtype is np.bool_
+        assert np.array_equal(np.asarray(back), np.asarray(sent))  # every digit, longdouble's too
+
+
+def test_decimal_fraction_and_sympy_numbers_cross_the_wire_exactly():
+    import decimal
+    for value in (decimal.Decimal("3"), decimal.Decimal("0.1000000000000000000000001"), Fraction(19, 3),
+                  sp.Integer(3), sp.Rational(19, 3), sp.Float("6.3333333333333333333333", 30), sp.pi, sp.sqrt(2) / 3):
+        back = wire.decode(wire.loads(wire.dumps(wire.encode(value))))
+        assert type(back) is type(value) and back == value, (value, back)

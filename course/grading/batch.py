@@ -1430,8 +1430,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                      quiet=args.quiet, isolation=args.isolation, sandbox=sandbox, fresh=args.fresh)
     except (KeyboardInterrupt, GradingInterrupted) as stop:
         how = "Ctrl-C" if isinstance(stop, KeyboardInterrupt) else str(stop)
-        kept = (f"{args.out / 'grades.csv'} holds the submissions graded so far; rerun the same command "
-                "to grade the rest")
+        if (args.out / Journal.FOLDER).is_dir() and (args.out / "grades.csv").is_file():
+            kept = (f"{args.out / 'grades.csv'} holds the submissions graded so far; rerun the same command "
+                    "to grade the rest")
+        else:
+            kept = "nothing was graded yet (no partial autograder is kept); rerun the same command"
         print(f"\ninterrupted ({how}): {kept}", file=sys.stderr)
         return 130
     except atomic.AtomicWriteError as problem:
