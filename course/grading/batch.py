@@ -945,8 +945,11 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     Raises
     ------
     KeyboardInterrupt, GradingInterrupted
-        After the running submissions were ended and OUT was written with every finished
-        result (``book.interrupted`` of the Gradebook is then lost; rerun to resume).
+        Re-raised after the running submissions were ended and OUT was written with every
+        finished result; a rerun into the same OUT grades the rest.
+    ValueError, TypeError
+        A bad limit or number of jobs, a missing SUBMISSIONS, an OUT that is a file or holds
+        a gradebook this grader did not write (:func:`check_folders`).
     """
     _check_limits(jobs, time_limit, function_time_limit)
     if isolation not in ("fork", "subprocess"):
