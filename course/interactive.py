@@ -208,6 +208,10 @@ def _three_decimals(number: float) -> str:
 
 
 def format_number(value) -> str:
+    """A readout's text for ``value``: three decimals, a point as (x, y, z), NaN as "—".
+
+    A number that rounds to zero shows as 0.000, never −0.000; text is HTML-escaped.
+    """
     if isinstance(value, str):
         return html.escape(value)
     array = np.asarray(value, dtype=float)
