@@ -882,7 +882,8 @@ def build_site(out_dir: Path, notebooks_dir: Path | None = None, *,
     out_dir = Path(out_dir)
     notebooks_dir = Path(notebooks_dir) if notebooks_dir is not None else _default_notebooks_dir()
     if not notebooks_dir.is_dir():
-        raise ValueError(f"the notebooks folder {notebooks_dir} does not exist"
+        raise ValueError(f"the notebooks folder {notebooks_dir} does not exist: run this in the "
+                         "workbook's folder, or name the folder with --notebooks"
                          if not notebooks_dir.exists() else
                          f"{notebooks_dir} is a file, not a folder of notebooks")
     # The start page (index.ipynb) first on the course page's index, then in name order.

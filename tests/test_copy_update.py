@@ -434,7 +434,7 @@ def test_the_hubs_start_script_makes_the_copies_and_always_starts_the_server(tmp
     broken = subprocess.run([str(ROOT / "binder" / "start"), "echo", "server started"],
                             env=empty, capture_output=True, text=True, timeout=120)
     assert broken.returncode == 0 and broken.stdout.splitlines()[-1] == "server started"
-    assert "no student notebooks" in broken.stderr
+    assert "--root" in broken.stderr and "does not exist" in broken.stderr  # the reason, in one line
 
 
 def test_notes_in_a_text_cell_stay_until_the_lecturer_changes_that_text(workbook):

@@ -233,10 +233,11 @@ def test_one_trap_loses_exactly_that_exercises_points_with_its_hint(batch):
     (wrong,) = [row for row in _rows(out, "trap") if row["status"] != "correct"]
     assert wrong["exercise"] == "1.2"
     hint = _hint("distance_to_plane", 19, (4, 5, 6), (2, 1, 2, -6))
-    assert "divide by √(A² + B² + C²)" in hint  # the unnormalised-normal trap
+    assert "unnormalised normal" in hint  # the unnormalised-normal trap, named without its answer
     assert wrong["message"] == hint
     feedback = (out / "feedback" / "trap" / "01_point_onto_plane.md").read_text(encoding="utf-8")
-    assert "6 / 7 points" in feedback and hint in feedback
+    # In the Markdown table a hint's "|" (as in |v̂|) is escaped, so that it cannot end the cell.
+    assert "6 / 7 points" in feedback and hint.replace("|", "\\|") in feedback
 
 
 def test_graded_cases_catch_a_function_that_knows_only_the_practice_cases(batch, autograder_dir):
@@ -840,7 +841,7 @@ def test_a_full_disk_leaves_no_cut_off_file_in_out(tmp_path, monkeypatch):
 
     monkeypatch.setattr(atomic.os, "fsync", full)
     with pytest.raises(atomic.AtomicWriteError, match="disk full"):
-        grader._write(book, tmp_path / "out", {})
+        grader.write_gradebook(book, tmp_path / "out", {})
     left = [path for path in (tmp_path / "out").rglob("*") if path.is_file()]
     assert left == []  # no 0-byte or cut-off grades.csv or feedback file, no temporary file
 

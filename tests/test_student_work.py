@@ -268,7 +268,8 @@ def test_installed_export_says_what_is_missing(installed):
     _, elsewhere, _ = installed
     result = _run_installed(installed, "course.export", "site")
     assert result.returncode == 2
-    assert "no notebooks (*.ipynb) in" in result.stderr and "--notebooks" in result.stderr
+    assert "notebooks" in result.stderr and "does not exist" in result.stderr
+    assert "--notebooks" in result.stderr  # says how to name the folder
     assert "Traceback" not in result.stderr
     assert not (elsewhere / "site").exists()
 

@@ -119,7 +119,7 @@ __all__ = [
     "TIME_LIMIT", "FUNCTION_TIME_LIMIT", "KILL_GRACE",
     "Row", "Failure", "Gradebook", "grade", "load_autograders", "summary", "trap_name",
     "docker_problem", "main", "AutograderError", "GradingInterrupted", "Journal", "check_folders",
-    "feedback_text",
+    "feedback_text", "write_gradebook",
 ]
 
 #: Seconds a submission's cells may run in total before the running cell is interrupted.
@@ -1041,12 +1041,12 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
             progress.finish()
             book.seconds = time.monotonic() - started
             book.interrupted = True
-            _write(_in_order(book, work), out, notes)
+            write_gradebook(_in_order(book, work), out, notes)
             raise
         pool.shutdown(wait=True)
     progress.finish()
     book.seconds = time.monotonic() - started
-    _write(_in_order(book, work), out, notes)
+    write_gradebook(_in_order(book, work), out, notes)
     return book
 
 
@@ -1212,7 +1212,12 @@ def feedback_text(notebook: str, rows: Sequence[Row], problems: Sequence[str], n
     return "\n".join(lines) + "\n"
 
 
-def _write(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> None:
+def write_gradebook(book: Gradebook, out: Path, notes: dict[tuple[str, str], str]) -> None:
+    """Write ``grades.csv``, ``failures.csv``, ``summary.md`` and the feedback files into ``out``.
+
+    Every file is written atomically (course.atomic): a full disk raises AtomicWriteError
+    and leaves no cut-off file under a real name.
+    """
     out.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out / "grades.csv", _csv_text(
         ["student", "notebook", "exercise", "points", "max_points", "status", "message"],
