@@ -79,3 +79,38 @@ def test_lecture_notebook_carries_slide_metadata(path):
     assert slides.is_up_to_date(notebook), (
         f"{path.name} has no (or outdated) slide metadata: "
         "run .venv/bin/python scripts/add_slide_metadata.py")
+
+
+def test_rise_css_finds_the_3d_figures_by_their_size():
+    """notebooks/rise.css finds the 3D figures by the start of their PNG data URL, which
+    encodes the picture's width and height: that start must be the one of a PNG of
+    course.figures' window size, and every 3D figure in the notebooks must begin with it."""
+    import base64
+    import re
+    import struct
+
+    from course.figures import STYLE
+
+    css = (ROOT / "notebooks" / "rise.css").read_text(encoding="utf-8")
+    starts = set(re.findall(r'img\[src\^="data:image/png;base64,([A-Za-z0-9+/]+)"\]', css))
+    assert len(starts) == 1, f"rise.css should name one picture size, names {sorted(starts)}"
+    header = base64.b64decode(starts.pop())
+    # A PNG begins with its 8-byte signature, then the IHDR chunk: length 13, type, width, height.
+    assert header[:16] == b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR"
+    assert struct.unpack(">II", header[16:24]) == STYLE.window_size
+    width, height = STYLE.window_size
+    # The picture is as wide as its box's height times its own width / height.
+    ratio = re.search(r"100cqh \* (\d+) / (\d+)", css)
+    assert ratio is not None, "rise.css sizes no picture by its box's height"
+    assert int(ratio[1]) * height == int(ratio[2]) * width
+    start = base64.b64encode(header).decode()
+    figures = 0
+    for path in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        for cell in nbformat.read(path, as_version=4).cells:
+            for output in cell.get("outputs", []):
+                alt = output.get("metadata", {}).get("image/png", {}).get("alt", "")
+                if alt.startswith("3D figure"):
+                    figures += 1
+                    assert output["data"]["image/png"].startswith(start), (
+                        f"{path.name}: a 3D figure whose picture is not {width} × {height}")
+    assert figures > 0, "no 3D figure found in the lecture notebooks"
