@@ -17,7 +17,12 @@ is not loaded there):
 * no line of output text broken between two letters of a word ("cannot se" / "e it");
 * no text and no picture under the navigation arrows in the bottom right corner;
 * the labels of every 3D figure are at least as large on the screen as the slide's body
-  text (the label size of ``course.figures.STYLE``, scaled as the picture is).
+  text (the label size of ``course.figures.STYLE``, scaled as the picture is);
+* every 3D figure (a picture of ``course.figures.STYLE.window_size``) is as large as its
+  slide allows: its shape kept (width / height as the picture's, to 1 px), centred in its
+  output (to 2 px), wholly on the screen and clear of the navigation arrows, and either at
+  least 70 % of the screen's width or reaching to within 32 px of what stops it growing:
+  the top of the next thing below it on the slide, or the bottom of the slide.
 
 The explorers of notebook 08, live in the slideshow, are tested in
 ``test_browser_explorers.py`` (they need the notebook's cells run first).
@@ -81,6 +86,39 @@ _FIGURE_LABELS = """([width, height, fontSize]) => {
         .filter(img => img.naturalWidth === width && img.naturalHeight === height)
         .map(img => ({labels: fontSize * img.getBoundingClientRect().width / width, body: bodySize}))
         .filter(sizes => sizes.labels > 0 && sizes.labels < sizes.body);
+}"""
+
+# The 3D figures on the slide on show that are not as large as the slide allows (the rule
+# is in the module's docstring), with their size and what went wrong.
+_FIGURE_SIZE = """([width, height, screenWidth, screenHeight]) => {
+    const slides = [...document.querySelectorAll('.reveal .slides > section')];
+    let current = slides.find(s => s.classList.contains('present'));
+    const vertical = current ? [...current.querySelectorAll(':scope > section')] : [];
+    if (vertical.length) current = vertical.find(s => s.classList.contains('present'));
+    if (!current) return [];
+    const visible = box => box.width > 0 && box.height > 0;
+    const arrows = [...document.querySelectorAll('.reveal .controls button, .reveal .controls .navigate-right, .reveal .controls .navigate-left, .reveal .controls .navigate-down, .reveal .controls .navigate-up')]
+        .map(button => button.getBoundingClientRect()).filter(visible);
+    const slideBottom = Math.min(current.getBoundingClientRect().bottom, screenHeight);
+    const problems = [];
+    for (const img of current.querySelectorAll('.jp-OutputArea-output img')) {
+        if (img.naturalWidth !== width || img.naturalHeight !== height) continue;
+        const box = img.getBoundingClientRect();
+        const output = img.parentElement.getBoundingClientRect();
+        let below = slideBottom;
+        for (const element of current.querySelectorAll('*')) {
+            const other = element.getBoundingClientRect();
+            if (visible(other) && other.top >= box.bottom - 0.5) below = Math.min(below, other.top);
+        }
+        const found = [];
+        if (Math.abs(box.width * height / width - box.height) > 1) found.push('shape changed');
+        if (Math.abs((box.left - output.left) - (output.right - box.right)) > 2) found.push('not centred');
+        if (box.left < 0 || box.top < 0 || box.right > screenWidth || box.bottom > screenHeight) found.push('cut off');
+        if (arrows.some(a => box.right > a.left && box.left < a.right && box.bottom > a.top && box.top < a.bottom)) found.push('under the arrows');
+        if (box.width < 0.7 * screenWidth && below - box.bottom > 32) found.push(`${Math.round(below - box.bottom)} px free below`);
+        if (found.length) problems.push(`${Math.round(box.width)} × ${Math.round(box.height)} px: ${found.join(', ')}`);
+    }
+    return problems;
 }"""
 
 # On the slide on show: the notebook footers on the screen, the output lines broken
@@ -174,6 +212,10 @@ def _tallest_slides(page, screenshot: Path,
             found = {name: readability[name] for name in ("footers", "midWord", "under")
                      if readability[name]}
             small = page.evaluate(_FIGURE_LABELS, [*STYLE.window_size, STYLE.font_size])
+            small_figures = page.evaluate(
+                _FIGURE_SIZE, [*STYLE.window_size, SCREEN["width"], SCREEN["height"]])
+            if small_figures:
+                found["smallFigures"] = small_figures
             if small:
                 found["smallLabels"] = [
                     f"{size['labels']:.1f} px labels, {size['body']:.0f} px text" for size in small]
@@ -223,7 +265,8 @@ def test_every_slide_fits_1280_by_720(lab_server, browser, notebook):  # noqa: F
                         for key, state in sorted(too_tall.items())))
         # footers: JupyterLab's "Click to add a cell." bar; midWord: output lines broken
         # inside a word; under: text or pictures under the navigation arrows; smallLabels:
-        # a 3D figure's labels smaller than the body text.
+        # a 3D figure's labels smaller than the body text; smallFigures: a 3D figure not as
+        # large as its slide allows.
         assert not unreadable, (
             f"{notebook.name}: slides hard to read: "
             + "; ".join(f"{key} '{title}': {found}"
