@@ -27,6 +27,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from unprivileged import as_unprivileged_user, closed_folder
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from course import exercises
@@ -64,7 +65,8 @@ def _folder_args(folders: dict[str, Path]) -> list[str]:
 def _exercises(*arguments: str, user: int | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
     command = [sys.executable, "-m", "course.exercises", *arguments]
     if user is not None:
-        command = ["setpriv", "--reuid", str(user), "--regid", str(user), "--clear-groups", "--", *command]
+        # The checkout may lie in a folder the user cannot pass (CI clones into a 0700 folder).
+        command = as_unprivileged_user(command, [str(ROOT)], user)
     return subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
@@ -164,6 +166,9 @@ def unprivileged_folders():
     """A world-readable workbook and a folder an unprivileged user cannot write in."""
     if os.geteuid() != 0 or shutil.which("setpriv") is None:
         pytest.skip("needs root and setpriv to become an unprivileged user")
+    if closed_folder(str(ROOT)) is not None and shutil.which("bwrap") is None:
+        pytest.skip("the checkout lies in a folder other users cannot pass, and bubblewrap "
+                    "(which would open a way to it) is not installed")
     top = Path(tempfile.mkdtemp(prefix="round2-"))
     try:
         top.chmod(0o755)

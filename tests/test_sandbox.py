@@ -25,6 +25,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from unprivileged import as_unprivileged_user, closed_folder
 
 from course.grading import autograder, batch, sandbox
 from course.exercises import SOLUTIONS_DIR
@@ -327,33 +328,6 @@ def test_without_the_sandbox_the_same_attack_succeeds(tmp_path):
 # --------------------------------------------------------------------------------------
 
 
-def _closed_folder(path: str) -> Path | None:
-    """The outermost folder above ``path`` that other users cannot pass (no o+x), if any."""
-    for parent in reversed(Path(path).parents):
-        if parent != Path("/") and not os.stat(parent).st_mode & stat.S_IXOTH:
-            return parent
-    return None
-
-
-def _as_unprivileged_user(command: list[str], visible: list[str]) -> list[str]:
-    """``command`` run as uid 65534 (root only), with ``visible`` made reachable first.
-
-    A folder that other users cannot pass (/root, or a checkout cloned into a 0700
-    mktemp folder) is replaced by an empty one; the folders down to each visible path
-    are made passable in it, and the path itself is bound read-only.
-    """
-    outer = ["bwrap", "--dev-bind", "/", "/"]
-    for closed in sorted({str(_closed_folder(path)) for path in visible}):
-        outer += ["--tmpfs", closed]
-    for path in visible:
-        closed = _closed_folder(path)
-        for parent in reversed(Path(path).parents):
-            if parent != closed and closed in parent.parents:
-                outer += ["--perms", "0755", "--dir", str(parent)]
-        outer += ["--ro-bind", path, path]
-    return [*outer, "setpriv", "--reuid", "65534", "--regid", "65534", "--clear-groups", "--", *command]
-
-
 @needs_bubblewrap
 def test_hostile_submissions_as_an_unprivileged_grader():
     """The grader as an ordinary user: bubblewrap in an unprivileged user namespace."""
@@ -365,8 +339,8 @@ def test_hostile_submissions_as_an_unprivileged_grader():
         if shutil.which("setpriv") is None:
             pytest.skip("running as root without setpriv (util-linux): cannot become an unprivileged user")
         visible = sorted({p for p in sandbox.Sandbox("bwrap").visible() + [str(ROOT)]
-                          if _closed_folder(p) is not None})
-        command_prefix = _as_unprivileged_user([], visible)
+                          if closed_folder(p) is not None})
+        command_prefix = as_unprivileged_user([], visible)
         probe = subprocess.run([*command_prefix, "bwrap", "--unshare-all", "--ro-bind", "/", "/", "true"],
                                capture_output=True, text=True)
         if probe.returncode != 0:
