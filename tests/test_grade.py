@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import nbformat
@@ -676,7 +677,7 @@ def _journal_entries(out: Path) -> int:
 
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="signals a process group (POSIX)")
 @pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
-def test_an_interrupted_batch_keeps_what_it_graded_cleans_up_and_resumes(tmp_path, autograder_dir, how):
+def test_an_interrupted_batch_keeps_what_it_graded_cleans_up_and_resumes(tmp_path, autograder_dir, how, request):
     import signal
     import time
     submissions = tmp_path / "submissions"
@@ -689,8 +690,9 @@ def test_an_interrupted_batch_keeps_what_it_graded_cleans_up_and_resumes(tmp_pat
                                     "import time\ntime.sleep(10_000)"), submissions / "b_sleeps" / "01_point_onto_plane.ipynb")
     (submissions / "c_last").mkdir()
     shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", submissions / "c_last")
-    out, scratch = tmp_path / "out", tmp_path / "tmp"
-    scratch.mkdir()
+    # A short TMPDIR of the test's own: the grading server's Unix socket lives in it.
+    out, scratch = tmp_path / "out", Path(tempfile.mkdtemp(prefix="grade-tmp-", dir="/tmp"))
+    request.addfinalizer(lambda: shutil.rmtree(scratch, ignore_errors=True))
     environment = {**os.environ, "TMPDIR": str(scratch)}
     process = subprocess.Popen(_grading_command(submissions, out, autograder_dir), stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True, env=environment, start_new_session=True,
@@ -725,6 +727,23 @@ def test_an_interrupted_batch_keeps_what_it_graded_cleans_up_and_resumes(tmp_pat
     fresh = subprocess.run(_grading_command(submissions, out, autograder_dir, "--quiet", "--fresh"),
                            capture_output=True, text=True, timeout=300, env=environment)
     assert fresh.returncode == 0 and "graded before" not in fresh.stderr, fresh.stderr
+
+
+def test_a_temporary_folder_too_long_for_the_servers_socket_is_refused_in_one_line(tmp_path, autograder_dir):
+    import multiprocessing
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no forkserver here: submissions start without a Unix socket")
+    long_folder = tmp_path / ("t" * 80)
+    long_folder.mkdir()
+    (tmp_path / "submissions" / "ann").mkdir(parents=True)
+    shutil.copy(STUDENT_DIR / "01_point_onto_plane.ipynb", tmp_path / "submissions" / "ann")
+    result = subprocess.run(_grading_command(tmp_path / "submissions", tmp_path / "out", autograder_dir),
+                            capture_output=True, text=True, timeout=120,
+                            env={**os.environ, "TMPDIR": str(long_folder)})
+    assert result.returncode == 2, result.stderr
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "TMPDIR" in lines[0] and "too long" in lines[0], result.stderr
+    assert not (tmp_path / "out").exists()  # refused before any work
 
 
 def test_a_changed_notebook_is_graded_again_on_resume(tmp_path, autograder_dir):

@@ -1089,6 +1089,27 @@ def _check_limits(jobs: Any, time_limit: Any, function_time_limit: Any) -> None:
             raise ValueError(f"jobs must be at least 1 submission at a time (None: one per core), not {jobs}")
 
 
+#: The longest path of a Unix socket (macOS allows 104 bytes, Linux 108), less the names
+#: multiprocessing adds under the temporary folder: "/pymp-XXXXXXXX/listener-XXXXXXXX".
+_SOCKET_PATH_ROOM = 104 - len("/pymp-XXXXXXXX/listener-XXXXXXXX") - 1
+
+
+def _check_socket_folder() -> None:
+    """Refuse a temporary folder whose path leaves no room for the grading server's socket.
+
+    The forkserver that starts every submission listens on a Unix socket inside the
+    temporary folder (TMPDIR); a longer path makes every submission fail to start.
+    """
+    import multiprocessing
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return
+    folder = tempfile.gettempdir()
+    if len(os.fsencode(folder)) > _SOCKET_PATH_ROOM:
+        raise ValueError(f"the temporary folder {folder} has a path of {len(os.fsencode(folder))} "
+                         f"bytes, too long for the grading server's socket (at most "
+                         f"{_SOCKET_PATH_ROOM}): set TMPDIR to a shorter folder, e.g. TMPDIR=/tmp")
+
+
 def check_folders(submissions: Path, out: Path) -> None:
     """Raise ValueError unless SUBMISSIONS is a folder and OUT is (or can be) the grader's folder.
 
@@ -1097,6 +1118,7 @@ def check_folders(submissions: Path, out: Path) -> None:
     gradebook is never overwritten: the grader's OUT has its journal, see :class:`Journal`).
     """
     submissions, out = Path(submissions), Path(out)
+    _check_socket_folder()
     if not submissions.exists():
         raise ValueError(f"the submissions folder {submissions} does not exist")
     if not submissions.is_dir():
