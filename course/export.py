@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from course import atomic
+from course.cli import OneLineParser
 from course._display import select_offscreen_window  # noqa: E402
 
 select_offscreen_window()
@@ -995,13 +996,6 @@ def build_site(out_dir: Path, notebooks_dir: Path | None = None, *,
     return [out_dir / relative for relative in order] + [out_dir / "index.html"]
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse, but a bad argument is one line on stderr (and exit 2), without the usage."""
-
-    def error(self, message: str):
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
 def _folder(text: str) -> Path:
     if not text or not text.strip():
         raise argparse.ArgumentTypeError("the folder name is empty")
@@ -1009,7 +1003,7 @@ def _folder(text: str) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = _OneLineParser(prog="python -m course.export",
+    parser = OneLineParser(prog="python -m course.export",
                             description=__doc__.splitlines()[0])
     parser.add_argument("out_dir", type=_folder, help="folder to write into, e.g. site/")
     parser.add_argument("--notebooks", type=_folder, default=None,

@@ -31,22 +31,15 @@ import sys
 import threading
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
 
 from course.atomic import AtomicWriteError, describe_os_error
+from course.cli import OneLineParser
 from course.exercises import folders
 from course import atomic
 from course.exercises import update
 from course.exercises.builder import (EditedNotebookError, MarkerError, MissingFolderError, _compare, _shown,
                                       build, unexecuted_notebooks)
 __all__ = ["main"]
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse whose refusals are one line on stderr, "…: error: argument --seed: …", exit 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
 def _existing_folder(text: str) -> Path:
@@ -247,7 +240,7 @@ def _copy_command(args: argparse.Namespace, chosen: dict[str, Path]) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _Parser(prog="python -m course.exercises",
+    parser = OneLineParser(prog="python -m course.exercises",
                                      description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
     build_command = commands.add_parser("build", help="generate the student and solution notebooks")

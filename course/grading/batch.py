@@ -110,6 +110,7 @@ from typing import Any
 import nbformat
 
 from course import atomic
+from course.cli import OneLineParser
 from course.atomic import describe_os_error
 from course.exercises.points import check_call
 from course.grading import sandbox as _sandbox
@@ -1395,19 +1396,12 @@ def _seconds(text: str) -> float:
     return value
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse with its error as one line (and exit 2), without the usage block."""
-
-    def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
 def _terminated(signal_number: int, frame: Any) -> None:
     raise GradingInterrupted(signal.Signals(signal_number).name)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _Parser(prog="python -m course.grade", description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="python -m course.grade", description=__doc__.splitlines()[0])
     parser.add_argument("submissions", type=Path, help="folder of <student>/<NN_topic>.ipynb")
     parser.add_argument("--out", type=Path, required=True, help="folder for grades.csv, feedback/, summary.md")
     parser.add_argument("--autograder", type=Path, default=None,
