@@ -570,3 +570,98 @@ def test_the_default_time_limit_interrupts_an_endless_loop_inside_the_sandbox(tm
         problems = [row["problem"] for row in csv.DictReader(file) if row["student"] == "loops"]
     assert any(f"time limit of {batch.TIME_LIMIT:g} s" in problem and "interrupted" in problem
                for problem in problems), problems
+
+
+# --------------------------------------------------------------------------------------
+# one grading server per job, each submission forked from it (issue 21 §5)
+# --------------------------------------------------------------------------------------
+
+#: Cells that end their process (score 1 instead of 7) if a submission sees anything of
+#: another one graded before it by the same server, or anything else of the sandbox.
+_NEIGHBOURS = {
+    "sees_other_processes": """
+import os
+leaked = os.getpid() != 1 or sorted(entry for entry in os.listdir("/proc") if entry.isdigit()) != ["1"]
+""",
+    "sees_what_an_earlier_one_left": """
+import os, pathlib
+import course.numeric
+left = [pathlib.Path("/tmp/left-by-an-earlier-submission"), pathlib.Path("/dev/shm/left-too"),
+        pathlib.Path("left-in-its-folder")]
+leaked = any(path.exists() for path in left) or getattr(course.numeric, "_changed_by_an_earlier_one", False)
+for path in left:
+    path.write_text("an earlier submission was here")
+course.numeric._changed_by_an_earlier_one = True  # in the server's memory, it would reach the next one
+""",
+}
+
+
+def _neighbour_class(root: Path, copies: int, students: tuple[str, ...] = tuple(_NEIGHBOURS)) -> tuple[Path, Path]:
+    autograder.build_autograders(root / "autograder", [SET], seed=16, otter_zip=False)
+    for student in students:
+        source = _NEIGHBOURS[student]
+        for copy in range(copies):
+            notebook = nbformat.read(SOLUTIONS_DIR / f"{SET}.ipynb", as_version=4)
+            folder = root / "submissions" / f"{student}_{copy}"
+            folder.mkdir(parents=True)
+            stop = "\nimport os\nif leaked:\n    os._exit(0)\n"
+            nbformat.write(_with_cell_after_first_check(notebook, source + stop), folder / f"{SET}.ipynb")
+    return root / "submissions", root / "autograder"
+
+
+@needs_bubblewrap
+def test_one_server_forks_every_submission_and_none_sees_the_one_before(tmp_path, monkeypatch):
+    """One job, one server: six submissions in a row, each forked afresh, walled in, alone."""
+    submissions, autograders = _neighbour_class(tmp_path, 3)
+    box = sandbox.choose("bubblewrap")
+    assert box.forking, "this machine lets a sandbox's forks make namespaces of their own"
+    servers: list = []
+    make = sandbox._Server.__init__
+
+    def counted(server, *arguments):
+        make(server, *arguments)
+        servers.append(server)
+    monkeypatch.setattr(sandbox._Server, "__init__", counted)
+    forked: list = []
+    make_process = box.process
+    box.process = lambda *arguments: forked.append(make_process(*arguments)) or forked[-1]
+    book = batch.grade(submissions, tmp_path / "out", batch.load_autograders(autograders), jobs=1,
+                       time_limit=TIME_LIMIT, quiet=True, sandbox=box)
+    assert book.failures == []
+    assert set(_scores(tmp_path / "out").values()) == {FULL}, _scores(tmp_path / "out")
+    assert len(servers) <= 1  # the one choose() checked with, or one started for the batch
+    assert all(isinstance(process, sandbox.ForkedProcess) for process in forked) and len(forked) == 6
+    assert len({process.pid for process in forked}) == 6  # a process of its own each time
+    assert box._idle_servers == []  # grade() ended its servers
+    assert _leftovers() == []
+
+
+@needs_bubblewrap
+def test_without_nested_namespaces_each_submission_gets_a_sandbox_of_its_own(tmp_path, monkeypatch, capsys):
+    """Where a sandbox's forks cannot wall themselves in, grading falls back to one bubblewrap each."""
+    def no_server(self, control_fd):
+        return [self.bwrap, "--ro-bind", "/", "/", "--", sys.executable, "-c", "import sys; sys.exit(3)"]
+    monkeypatch.setattr(sandbox.Sandbox, "server_command", no_server)
+    box = sandbox.choose("bubblewrap")
+    assert box is not None and not box.forking
+    assert "each submission starts a sandboxed interpreter of its own" in capsys.readouterr().err
+    # (there the submission is not pid 1: bubblewrap's own init is)
+    submissions, autograders = _neighbour_class(tmp_path, 2, ("sees_what_an_earlier_one_left",))
+    batch.grade(submissions, tmp_path / "out", batch.load_autograders(autograders), jobs=1,
+                time_limit=TIME_LIMIT, quiet=True, sandbox=box)
+    assert set(_scores(tmp_path / "out").values()) == {FULL}
+
+
+@needs_bubblewrap
+def test_the_grading_server_is_walled_in_like_a_submission():
+    """The server's own sandbox: the same read-only view, no network; it holds no submission's files."""
+    box = sandbox.choose("bubblewrap")
+    command = box.server_command(7)
+    bound = [command[i + 2] for i, item in enumerate(command) if item in ("--bind", "--ro-bind")]
+    assert "--bind" not in command
+    assert "/" not in bound and str(ROOT) not in bound and str(ROOT / "exercises") not in bound
+    assert str(ROOT / "course") in bound
+    assert "--die-with-parent" in command and "--remount-ro" in command
+    assert "--unshare-net" in command or "--unshare-all" in command
+    assert "--file" not in command  # no notebook, no plan: those come per fork, over the control socket
+    assert command[-3:] == ["course.grading._sandbox_server", "--control-fd", "7"]

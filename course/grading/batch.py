@@ -1044,6 +1044,9 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
             book.interrupted = True
             write_gradebook(_in_order(book, work), out, notes)
             raise
+        finally:
+            if sandbox is not None and hasattr(sandbox, "close"):
+                sandbox.close()  # its idle grading servers; a later batch starts new ones
         pool.shutdown(wait=True)
     progress.finish()
     book.seconds = time.monotonic() - started

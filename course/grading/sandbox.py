@@ -50,7 +50,7 @@ from typing import Any
 
 __all__ = [
     "MEMORY_LIMIT", "CPU_LIMIT", "PROCESS_LIMIT", "FILE_SIZE_LIMIT", "SCRATCH_LIMIT", "SANDBOX_UID",
-    "Limits", "Sandbox", "SandboxedProcess", "SandboxUnavailable", "find_bubblewrap", "unavailable_reason",
+    "Limits", "Sandbox", "SandboxedProcess", "ForkedProcess", "SERVER_START_LIMIT", "SandboxUnavailable", "find_bubblewrap", "unavailable_reason",
     "namespace_options", "choose", "add_arguments", "from_arguments", "apply_limits",
 ]
 
@@ -222,6 +222,10 @@ class Sandbox:
         self._free_uids: list[int] = []
         self._next_uid = self.first_uid
         self._lock = threading.Lock()
+        #: Fork each submission from a grading server that has imported once (:mod:`._sandbox_server`);
+        #: False: a fresh sandbox and interpreter per submission (about 5 s more each).
+        self.forking = True
+        self._idle_servers: list[_Server] = []
 
     def __repr__(self) -> str:
         return f"Sandbox({self.bwrap!r}, {self.limits!r})"
@@ -266,13 +270,15 @@ class Sandbox:
 
     # -- the command -----------------------------------------------------------------
 
-    def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
-        """The ``bwrap`` command line for one submission (file descriptors passed by number)."""
+    def _walls(self, server: bool = False) -> list[str]:
+        """bubblewrap's options up to the submission folder: namespaces, the read-only system, ``course``."""
         sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
         command = [self.bwrap, *namespace_options(), "--die-with-parent", "--new-session",
                    "--cap-drop", "ALL"]
         if _running_as_root():
             command += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+            if server:  # each fork makes namespaces and mounts of its own, then drops to its uid
+                command += ["--cap-add", "CAP_SYS_ADMIN"]
         for name in ("usr", "bin", "sbin", "lib", "lib64", "lib32", "libx32"):
             host = Path("/") / name
             if host.is_symlink():
@@ -295,11 +301,12 @@ class Sandbox:
         hidden = package / "grading" / "autograder.py"
         if hidden.exists():
             command += ["--ro-bind", "/dev/null", str(hidden)]
-        home = SUBMISSION_FOLDER
-        command += ["--perms", "1777", *sized, "--tmpfs", home,
-                    "--perms", "0666", "--file", str(notebook_fd), f"{home}/{notebook_name}",
-                    "--perms", "0600", "--file", str(plan_fd), _PLAN,
-                    "--chdir", home, "--clearenv"]
+        return command
+
+    def _environment(self, home: str, start_in: str | None = None) -> list[str]:
+        """bubblewrap's options for the sandboxed interpreter's environment (and nothing else of the host's)."""
+        package = _package_folder()
+        command = ["--chdir", start_in or home, "--clearenv"]
         environment = {
             "PATH": f"{Path(sys.executable).parent}:/usr/local/bin:/usr/bin:/bin",
             "HOME": home, "TMPDIR": "/tmp", "LANG": "C.UTF-8", "PYTHONNOUSERSITE": "1",
@@ -313,9 +320,31 @@ class Sandbox:
                 environment[name] = os.environ[name]
         for name, value in environment.items():
             command += ["--setenv", name, value]
+        return command
+
+    def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
+        """The ``bwrap`` command line for one submission in a sandbox of its own (file descriptors by number)."""
+        sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
+        home = SUBMISSION_FOLDER
+        command = self._walls()
+        command += ["--perms", "1777", *sized, "--tmpfs", home,
+                    "--perms", "0666", "--file", str(notebook_fd), f"{home}/{notebook_name}",
+                    "--perms", "0600", "--file", str(plan_fd), _PLAN]
+        command += self._environment(home)
         # the one way a submission's process starts (course.grading.submission.main), wrapped
         command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.grading.submission",
                     "--channel-fd", str(channel_fd), "--job", _PLAN]
+        return command
+
+    def server_command(self, control_fd: int) -> list[str]:
+        """The ``bwrap`` command line of a grading server that forks each submission (:mod:`._sandbox_server`)."""
+        home = SUBMISSION_FOLDER
+        command = self._walls(server=True)
+        # the forks mount their own in-memory folders over these (each of Limits.scratch bytes)
+        command += ["--perms", "0755", "--dir", home]
+        command += self._environment(home, start_in="/")
+        command += ["--remount-ro", "/", "--", sys.executable, "-m", "course.grading._sandbox_server",
+                    "--control-fd", str(control_fd)]
         return command
 
     def process(self, channel: Any, notebook: Path, cells: list[str], captures: dict, at_end: list,
@@ -328,14 +357,59 @@ class Sandbox:
         from course.grading import submission
         uid = self._take_uid()
         plan = {**submission.make_job(cells, captures, at_end, time_limit), "limits": asdict(self.limits), "uid": uid}
+        if self.forking:
+            return ForkedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
         return SandboxedProcess(self, channel, Path(notebook), json.dumps(plan), uid)
+
+    # -- grading servers (one per submission graded at once) --------------------------
+
+    def _take_server(self) -> "_Server":
+        with self._lock:
+            while self._idle_servers:
+                server = self._idle_servers.pop()
+                if server.alive():
+                    return server
+                server.close()
+        return _Server(self)  # outside the lock: a server takes seconds to import and derive
+
+    def _give_back_server(self, server: "_Server") -> None:
+        with self._lock:
+            if server.alive() and not server.broken:
+                self._idle_servers.append(server)
+                return
+        server.close()
+
+    def close(self) -> None:
+        """End the idle grading servers (a later submission starts new ones)."""
+        with self._lock:
+            servers, self._idle_servers = self._idle_servers, []
+        for server in servers:
+            server.close()
 
     def check(self, timeout: float = 120.0) -> str | None:
         """None when a sandboxed process starts and answers here; otherwise what went wrong.
 
         Run once per batch by :func:`choose`: a sandbox that cannot start (an interpreter the
         sandbox's uid may not read, a kernel without the namespaces) is found before grading.
+        When the forks of a grading server cannot wall themselves in (no nested user
+        namespaces here), every submission gets a sandbox and interpreter of its own instead
+        (:attr:`forking` False), with a note on stderr.
         """
+        if self.forking:
+            problem = self._check_once(timeout)
+            if problem is None:
+                return None
+            self.close()
+            self.forking = False
+            fallback = self._check_once(timeout)
+            if fallback is None:
+                print(f"note: the sandbox cannot fork submissions from one grading server here ({problem}); "
+                      "each submission starts a sandboxed interpreter of its own (about 5 s more each)",
+                      file=sys.stderr, flush=True)
+            return fallback
+        return self._check_once(timeout)
+
+    def _check_once(self, timeout: float) -> str | None:
         from multiprocessing import Pipe
 
         from course.grading import wire
@@ -355,8 +429,10 @@ class Sandbox:
                     message = wire.loads(ours.recv_bytes())
                     if isinstance(message, dict) and "done" in message:
                         return None
-            except (EOFError, OSError, wire.WireError):
+            except (EOFError, OSError, wire.WireError, SandboxUnavailable) as problem:
                 process.join(10)
+                if isinstance(problem, SandboxUnavailable):
+                    return str(problem)
                 return "the sandboxed process ended at its start: " + process.errors()
             finally:
                 ours.close()
@@ -420,6 +496,195 @@ class SandboxedProcess:
     @property
     def exitcode(self) -> int | None:
         return None if self._popen is None else self._popen.poll()
+
+
+#: Seconds a grading server may take to start (import NumPy, SymPy, IPython, the course, and derive).
+SERVER_START_LIMIT = 120.0
+#: Seconds a server's fork may take to wall itself in and say it has started.
+_FORK_START_LIMIT = 30.0
+
+
+class _Server:
+    """One grading server: ``bwrap … python -m course.grading._sandbox_server``, with its control socket."""
+
+    def __init__(self, sandbox: Sandbox) -> None:
+        import socket
+        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        # the kernel then writes each sender's pid into its message, as this process numbers it
+        ours.setsockopt(socket.SOL_SOCKET, socket.SO_PASSCRED, 1)
+        self.control = ours
+        self.broken = False
+        self._errors = tempfile.TemporaryFile()
+        try:
+            self.popen = subprocess.Popen(sandbox.server_command(theirs.fileno()), pass_fds=(theirs.fileno(),),
+                                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                          stderr=self._errors)
+        finally:
+            theirs.close()
+        message, _ = self.receive(SERVER_START_LIMIT)
+        if not (isinstance(message, dict) and "ready" in message):
+            self.close()
+            raise SandboxUnavailable("the sandboxed grading server did not start: " + self.errors())
+
+    def errors(self) -> str:
+        """The end of what the server wrote to stderr."""
+        try:
+            self._errors.seek(0)
+            return self._errors.read()[-1500:].decode("utf-8", errors="replace").strip() or "(nothing)"
+        except (OSError, ValueError):
+            return "(not kept)"
+
+    def alive(self) -> bool:
+        return not self.broken and self.popen.poll() is None
+
+    def request(self, header: dict, fds: list[int]) -> None:
+        import socket
+        socket.send_fds(self.control, [json.dumps(header).encode("utf-8")], fds)
+
+    def receive(self, timeout: float | None) -> tuple[dict | None, int | None]:
+        """The next message and its sender's pid; ``(None, None)`` after ``timeout`` s; the server's end breaks it."""
+        import select
+        import socket
+        import struct
+        if timeout is not None:
+            ready, _, _ = select.select([self.control], [], [], max(timeout, 0.0))
+            if not ready:
+                return None, None
+        try:
+            data, ancillary, _, _ = self.control.recvmsg(65536, socket.CMSG_SPACE(struct.calcsize("3i")))
+        except OSError:
+            data = b""
+        if not data:
+            self.broken = True
+            return {"ended": None, "problem": "the grading server ended: " + self.errors()}, None
+        sender = None
+        for level, kind, payload in ancillary:
+            if level == socket.SOL_SOCKET and kind == socket.SCM_CREDENTIALS:
+                sender = struct.unpack("3i", payload[:struct.calcsize("3i")])[0]
+        try:
+            return json.loads(data.decode("utf-8")), sender
+        except ValueError:
+            self.broken = True
+            return {"ended": None, "problem": "the grading server sent something unreadable"}, None
+
+    def close(self) -> None:
+        try:
+            self.control.close()  # the server ends at the end of its control socket
+        except OSError:
+            pass
+        try:
+            self.popen.wait(5)
+        except subprocess.TimeoutExpired:
+            self.popen.kill()
+            self.popen.wait(5)
+        self._errors.close()
+
+
+class ForkedProcess:
+    """One submission forked from a grading server in its sandbox, shaped like a :class:`multiprocessing.Process`.
+
+    ``pid`` is the submission's first process (the first of its own process namespace): killing
+    it ends every process the submission started.
+    """
+
+    def __init__(self, sandbox: Sandbox, channel: Any, notebook: Path, plan: str, uid: int | None) -> None:
+        self.sandbox, self.channel, self.notebook, self.plan, self.uid = sandbox, channel, notebook, plan, uid
+        self.server: _Server | None = None
+        self.capture_errors = False  # the check's wish; a server keeps its stderr anyway
+        self._errors = None
+        self._pid: int | None = None
+        self._pidfd: int | None = None
+        self._ended = False
+        self._returned = False
+        self._exitcode: int | None = None
+        self._problem: str | None = None
+        self._lock = threading.Lock()
+
+    @property
+    def pid(self) -> int | None:
+        return self._pid
+
+    def start(self) -> None:
+        self.server = self.sandbox._take_server()
+        header = {"name": self.notebook.name, "uid": self.uid, "scratch": int(self.sandbox.limits.scratch)}
+        with tempfile.TemporaryFile() as plan_file, open(self.notebook, "rb") as notebook_file:
+            plan_file.write(self.plan.encode("utf-8"))
+            plan_file.seek(0)
+            self.server.request(header, [self.channel.fileno(), plan_file.fileno(), notebook_file.fileno()])
+        deadline = time.monotonic() + _FORK_START_LIMIT
+        while self._pid is None and not self._ended:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                self.server.broken = True  # a server whose fork hangs is not used again
+                raise SandboxUnavailable(f"the sandboxed submission did not start within {_FORK_START_LIMIT:g} s")
+            self._read(remaining)
+        if self._pid is None:
+            raise SandboxUnavailable("the sandboxed submission could not start: "
+                                     + (self._problem or f"it ended with code {self._exitcode}"))
+
+    def _read(self, timeout: float | None) -> None:
+        with self._lock:
+            if self._ended or self.server is None:
+                return
+            message, sender = self.server.receive(timeout)
+            if message is None:
+                return
+            if "started" in message and sender is not None:
+                self._pid = sender
+                try:
+                    self._pidfd = os.pidfd_open(sender)
+                except (AttributeError, OSError):
+                    self._pidfd = None
+            if "problem" in message:
+                self._problem = str(message["problem"])[:500]
+            if "ended" in message:
+                self._ended = True
+                self._exitcode = message["ended"]
+
+    def errors(self) -> str:
+        """What went wrong at the start (the server's own stderr if it ended)."""
+        return self._problem or (self.server.errors() if self.server is not None else "(nothing)")
+
+    def is_alive(self) -> bool:
+        if self.server is None or self._ended:
+            return False
+        self._read(0.0)
+        return not self._ended
+
+    def kill(self) -> None:
+        if self._pid is None or self._ended:
+            return
+        import signal
+        try:
+            if self._pidfd is not None:
+                signal.pidfd_send_signal(self._pidfd, signal.SIGKILL)
+            else:
+                os.kill(self._pid, signal.SIGKILL)
+        except (OSError, ValueError):
+            pass
+
+    def join(self, timeout: float | None = None) -> None:
+        if self.server is None:
+            return
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while not self._ended:
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                return
+            self._read(remaining)
+        with self._lock:
+            if self._returned:
+                return
+            self._returned = True
+        if self._pidfd is not None:
+            os.close(self._pidfd)
+            self._pidfd = None
+        self.sandbox._give_back_server(self.server)
+        self.sandbox._give_back_uid(self.uid)
+
+    @property
+    def exitcode(self) -> int | None:
+        return self._exitcode if self._ended else None
 
 
 def _has_account(uid: int) -> bool:
