@@ -28,6 +28,19 @@ any student code runs; that also removes every capability. As another user the
 process keeps that user's uid inside an unprivileged user namespace, where the
 limit holds.
 
+Starting a sandboxed interpreter and importing NumPy, SymPy and the course takes
+about 5 s, more than grading a notebook. So by default (:attr:`Sandbox.forking`)
+each worker starts one sandbox, a *grading server*
+(:mod:`course.grading._sandbox_server`), that imports all that once and forks every
+submission from it. Each fork makes namespaces of its own inside the server's
+(mount, process and IPC; a user namespace too when the grader is not root), puts a
+fresh in-memory ``/tmp``, ``/dev/shm`` and submission folder over the server's, and
+becomes process 1 of its own process namespace. A submission therefore sees no
+file, process or module state any earlier one left, exactly as with a sandbox per
+submission. Where the kernel refuses nested namespaces (some container runtimes),
+:meth:`Sandbox.check` says so in one note and falls back to one sandboxed
+interpreter per submission.
+
 Without bubblewrap (macOS, Windows, a Linux without it) :func:`choose` says that
 student code would run unsandboxed; ``--require-sandbox`` makes that an error.
 This module imports on every platform; only :func:`find_bubblewrap` looks for Linux.
@@ -44,6 +57,7 @@ import sys
 import tempfile
 import threading
 import time
+import weakref
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -226,6 +240,8 @@ class Sandbox:
         #: False: a fresh sandbox and interpreter per submission (about 5 s more each).
         self.forking = True
         self._idle_servers: list[_Server] = []
+        # a Sandbox dropped without close() (choose()'s check, a lecturer's own script) still ends its servers
+        weakref.finalize(self, _close_servers, self._idle_servers)
 
     def __repr__(self) -> str:
         return f"Sandbox({self.bwrap!r}, {self.limits!r})"
@@ -382,7 +398,8 @@ class Sandbox:
     def close(self) -> None:
         """End the idle grading servers (a later submission starts new ones)."""
         with self._lock:
-            servers, self._idle_servers = self._idle_servers, []
+            servers = list(self._idle_servers)
+            self._idle_servers.clear()
         for server in servers:
             server.close()
 
@@ -440,6 +457,12 @@ class Sandbox:
                 process.join(10)
                 if process._errors is not None:
                     process._errors.close()
+
+
+def _close_servers(servers: list["_Server"]) -> None:
+    for server in list(servers):
+        server.close()
+    servers.clear()
 
 
 class SandboxedProcess:
