@@ -55,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=None)
     parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
                         help="how each submission's process starts (course.grade --isolation)")
+    parser.add_argument("--sandbox-per-submission", action="store_true",
+                        help="sandboxed run without the forking grading server (the fallback where the "
+                             "kernel refuses nested namespaces)")
     args = parser.parse_args(argv)
     students = args.students or (2 if args.quick else 8)
     jobs = args.jobs or os.cpu_count() or 1
@@ -82,12 +85,18 @@ def main(argv: list[str] | None = None) -> int:
         book = batch.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
                            isolation=args.isolation, sandbox=None)
         timings = book.timings
-        # the same class, each submission in a fresh bubblewrap sandbox (course.grading.sandbox)
+        # the same class in bubblewrap (course.grading.sandbox): by default each submission is forked from
+        # one sandboxed grading server per job; --sandbox-per-submission starts a sandboxed interpreter each
         from course.grading import sandbox as sandboxes
         box = sandboxes.choose("auto")
+        if box is not None and args.sandbox_per_submission:
+            box.close()
+            box.forking = False
         if box is not None:
+            whole = time.perf_counter()
             boxed = batch.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
                                 sandbox=box)
+            boxed_servers = time.perf_counter() - whole - boxed.seconds
             boxed_timings = boxed.timings
         per_minute = book.submissions / book.seconds * 60
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
@@ -116,12 +125,16 @@ def main(argv: list[str] | None = None) -> int:
         boxed_starts = [start for _, _, start, _ in boxed_timings]
         boxed_totals = [total for *_, total in boxed_timings]
         plain_totals = [total for *_, total in timings]
-        print(f"sandboxed (bubblewrap, a fresh interpreter per notebook): {boxed.submissions} notebooks in "
+        how = "a fresh interpreter per notebook" if not box.forking else "each notebook forked from a grading server"
+        print(f"sandboxed (bubblewrap, {how}): {boxed.submissions} notebooks in "
               f"{boxed.seconds:.1f} s = {boxed.submissions / boxed.seconds * 60:.0f} notebooks/min; per notebook "
               f"(median) {statistics.median(boxed_totals):.2f} s with the sandbox, of which start "
               f"{statistics.median(boxed_starts):.2f} s, against {statistics.median(plain_totals):.2f} s without "
               f"(ratio {statistics.median(boxed_totals) / max(statistics.median(plain_totals), 1e-6):.1f}×)")
         boxed_per_minute = boxed.submissions / boxed.seconds * 60
+        if box.forking:
+            print(f"once per batch, not counted above: {jobs} sandboxed grading servers' start, side by side, "
+                  f"{boxed_servers:.1f} s (one of them already started by the sandbox's check)")
         print(f"side by side, one run: sandboxed {boxed_per_minute:.0f} notebooks/min, unsandboxed "
               f"{per_minute:.0f} notebooks/min: unsandboxed / sandboxed = {per_minute / boxed_per_minute:.2f}× "
               f"(goal: sandboxed ≥ {SANDBOXED_GOAL_PER_MINUTE:.0f}/min on 2 cores, within "

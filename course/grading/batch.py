@@ -62,9 +62,11 @@ Limits
 
 Sandbox
 -------
-Where bubblewrap works (Linux), each submission's process is a fresh interpreter in a
-sandbox of its own instead (:mod:`course.grading.sandbox`, ``--sandbox``; it wraps the command
-``python -m course.grading.submission``, the same entry point every start uses): a read-only view of
+Where bubblewrap works (Linux), each submission runs in a sandbox of its own instead
+(:mod:`course.grading.sandbox`, ``--sandbox``): forked from one sandboxed grading server per job
+into namespaces of its own, or, where the kernel refuses nested namespaces, as a fresh
+interpreter running ``python -m course.grading.submission``, the same entry point every start
+uses. Either way it sees a read-only view of
 only the system, the interpreter and the package; an in-memory folder and ``/tmp``;
 no network; limits on memory, CPU time, processes and file size (``--memory-limit``
 etc.); its own process namespace, so nothing it started outlives it. Without
@@ -933,8 +935,9 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     isolation : {"fork", "subprocess"}
         How a submission's process starts: forked from the preloaded server (fast; a
         fresh interpreter where the OS cannot fork), or as the command
-        :data:`course.grading.submission.COMMAND` talking over its stdin and stdout, which a
-        sandbox can wrap (it imports and derives afresh: about 5 s more per notebook).
+        :data:`course.grading.submission.COMMAND` talking over its stdin and stdout (it
+        imports and derives afresh: about 5 s more per notebook). A sandbox decides for
+        itself (:attr:`course.grading.sandbox.Sandbox.forking`).
     sandbox : "auto", "bubblewrap", "none", a course.grading.sandbox.Sandbox or None
         Where each submission runs: ``"auto"`` is :func:`course.grading.sandbox.choose`'s default
         (bubblewrap where it works, else a warning); None or ``"none"``: unsandboxed. A
@@ -975,6 +978,8 @@ def grade(submissions: Path, out: Path, autograders: dict[str, dict], jobs: int 
     book.failures.extend(skipped)
     progress = _Progress(len(work), quiet)
     notes: dict[tuple[str, str], str] = {}
+    if sandbox is not None and hasattr(sandbox, "prepare"):
+        sandbox.prepare(min(jobs, len(work)))  # its grading servers start side by side, once per batch
     started = time.monotonic()
     settings = {"time_limit": time_limit, "function_time_limit": function_time_limit}
     if workroot is not None:

@@ -395,6 +395,35 @@ class Sandbox:
                 return
         server.close()
 
+    def prepare(self, count: int) -> None:
+        """Start grading servers side by side until ``count`` are idle (a batch's ``jobs``).
+
+        Each takes seconds to import and derive; started at once they cost that once, before
+        the batch's clock starts, instead of one after another inside it. A server that
+        cannot start is left to the submission that needs it, which then reports why.
+        """
+        if not self.forking:
+            return
+        with self._lock:
+            missing = count - len(self._idle_servers)
+        if missing <= 0:
+            return
+        started: list[_Server] = []
+
+        def start_one() -> None:
+            try:
+                started.append(_Server(self))
+            except (SandboxUnavailable, OSError):
+                pass
+
+        threads = [threading.Thread(target=start_one, daemon=True) for _ in range(missing)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+        for server in started:
+            self._give_back_server(server)
+
     def close(self) -> None:
         """End the idle grading servers (a later submission starts new ones)."""
         with self._lock:
