@@ -610,26 +610,32 @@ def _neighbour_class(root: Path, copies: int, students: tuple[str, ...] = tuple(
 
 
 @needs_bubblewrap
-def test_one_server_forks_every_submission_and_none_sees_the_one_before(tmp_path, monkeypatch):
-    """One job, one server: six submissions in a row, each forked afresh, walled in, alone."""
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_one_server_forks_every_submission_and_none_sees_the_one_before(tmp_path, monkeypatch, jobs):
+    """One server per job: six submissions, each forked afresh, walled in, alone.
+
+    With two jobs the second server starts before the batch, and must still be alive when a
+    worker takes it (bubblewrap's --die-with-parent ends a sandbox with the thread that
+    started it).
+    """
     submissions, autograders = _neighbour_class(tmp_path, 3)
-    box = sandbox.choose("bubblewrap")
-    assert box.forking, "this machine lets a sandbox's forks make namespaces of their own"
     servers: list = []
     make = sandbox._Server.__init__
 
-    def counted(server, *arguments):
-        make(server, *arguments)
+    def counted(server, *arguments, **keywords):
+        make(server, *arguments, **keywords)
         servers.append(server)
     monkeypatch.setattr(sandbox._Server, "__init__", counted)
+    box = sandbox.choose("bubblewrap")
+    assert box.forking, "this machine lets a sandbox's forks make namespaces of their own"
     forked: list = []
     make_process = box.process
     box.process = lambda *arguments: forked.append(make_process(*arguments)) or forked[-1]
-    book = batch.grade(submissions, tmp_path / "out", batch.load_autograders(autograders), jobs=1,
+    book = batch.grade(submissions, tmp_path / "out", batch.load_autograders(autograders), jobs=jobs,
                        time_limit=TIME_LIMIT, quiet=True, sandbox=box)
     assert book.failures == []
     assert set(_scores(tmp_path / "out").values()) == {FULL}, _scores(tmp_path / "out")
-    assert len(servers) <= 1  # the one choose() checked with, or one started for the batch
+    assert len(servers) == jobs  # the one choose() checked with, and one more per further job
     assert all(isinstance(process, sandbox.ForkedProcess) for process in forked) and len(forked) == 6
     assert len({process.pid for process in forked}) == 6  # a process of its own each time
     assert box._idle_servers == []  # grade() ended its servers

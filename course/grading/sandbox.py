@@ -408,20 +408,19 @@ class Sandbox:
             missing = count - len(self._idle_servers)
         if missing <= 0:
             return
-        started: list[_Server] = []
-
-        def start_one() -> None:
+        # started here, not in helper threads: bubblewrap's --die-with-parent ends a sandbox
+        # when the *thread* that started it ends
+        starting: list[_Server] = []
+        for _ in range(missing):
             try:
-                started.append(_Server(self))
+                starting.append(_Server(self, wait=False))
             except (SandboxUnavailable, OSError):
-                pass
-
-        threads = [threading.Thread(target=start_one, daemon=True) for _ in range(missing)]
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join()
-        for server in started:
+                break
+        for server in starting:  # they import side by side; waiting for the first costs the time of all
+            try:
+                server.wait_until_ready()
+            except SandboxUnavailable:
+                continue
             self._give_back_server(server)
 
     def close(self) -> None:
@@ -559,7 +558,7 @@ _FORK_START_LIMIT = 30.0
 class _Server:
     """One grading server: ``bwrap … python -m course.grading._sandbox_server``, with its control socket."""
 
-    def __init__(self, sandbox: Sandbox) -> None:
+    def __init__(self, sandbox: Sandbox, wait: bool = True) -> None:
         import socket
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         # the kernel then writes each sender's pid into its message, as this process numbers it
@@ -573,6 +572,11 @@ class _Server:
                                           stderr=self._errors)
         finally:
             theirs.close()
+        if wait:
+            self.wait_until_ready()
+
+    def wait_until_ready(self) -> None:
+        """Wait (at most :data:`SERVER_START_LIMIT` s) until the server has imported and says so."""
         message, _ = self.receive(SERVER_START_LIMIT)
         if not (isinstance(message, dict) and "ready" in message):
             self.close()
