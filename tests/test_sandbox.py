@@ -620,12 +620,12 @@ def test_one_server_forks_every_submission_and_none_sees_the_one_before(tmp_path
     """
     submissions, autograders = _neighbour_class(tmp_path, 3)
     servers: list = []
-    make = sandbox._Server.__init__
+    make = sandbox.GradingServer.__init__
 
     def counted(server, *arguments, **keywords):
         make(server, *arguments, **keywords)
         servers.append(server)
-    monkeypatch.setattr(sandbox._Server, "__init__", counted)
+    monkeypatch.setattr(sandbox.GradingServer, "__init__", counted)
     box = sandbox.choose("bubblewrap")
     assert box.forking, "this machine lets a sandbox's forks make namespaces of their own"
     forked: list = []

@@ -64,7 +64,8 @@ from typing import Any
 
 __all__ = [
     "MEMORY_LIMIT", "CPU_LIMIT", "PROCESS_LIMIT", "FILE_SIZE_LIMIT", "SCRATCH_LIMIT", "SANDBOX_UID",
-    "Limits", "Sandbox", "SandboxedProcess", "ForkedProcess", "SERVER_START_LIMIT", "SandboxUnavailable", "find_bubblewrap", "unavailable_reason",
+    "Limits", "Sandbox", "SandboxedProcess", "ForkedProcess", "GradingServer", "SERVER_START_LIMIT",
+    "SandboxUnavailable", "find_bubblewrap", "unavailable_reason",
     "namespace_options", "choose", "add_arguments", "from_arguments", "apply_limits",
 ]
 
@@ -239,7 +240,7 @@ class Sandbox:
         #: Fork each submission from a grading server that has imported once (:mod:`._sandbox_server`);
         #: False: a fresh sandbox and interpreter per submission (about 5 s more each).
         self.forking = True
-        self._idle_servers: list[_Server] = []
+        self._idle_servers: list[GradingServer] = []
         # a Sandbox dropped without close() (choose()'s check, a lecturer's own script) still ends its servers
         weakref.finalize(self, _close_servers, self._idle_servers)
 
@@ -379,16 +380,16 @@ class Sandbox:
 
     # -- grading servers (one per submission graded at once) --------------------------
 
-    def _take_server(self) -> "_Server":
+    def _take_server(self) -> "GradingServer":
         with self._lock:
             while self._idle_servers:
                 server = self._idle_servers.pop()
                 if server.alive():
                     return server
                 server.close()
-        return _Server(self)  # outside the lock: a server takes seconds to import and derive
+        return GradingServer(self)  # outside the lock: a server takes seconds to import and derive
 
-    def _give_back_server(self, server: "_Server") -> None:
+    def _give_back_server(self, server: "GradingServer") -> None:
         with self._lock:
             if server.alive() and not server.broken:
                 self._idle_servers.append(server)
@@ -410,10 +411,10 @@ class Sandbox:
             return
         # started here, not in helper threads: bubblewrap's --die-with-parent ends a sandbox
         # when the *thread* that started it ends
-        starting: list[_Server] = []
+        starting: list[GradingServer] = []
         for _ in range(missing):
             try:
-                starting.append(_Server(self, wait=False))
+                starting.append(GradingServer(self, wait=False))
             except (SandboxUnavailable, OSError):
                 break
         for server in starting:  # they import side by side; waiting for the first costs the time of all
@@ -487,7 +488,7 @@ class Sandbox:
                     process._errors.close()
 
 
-def _close_servers(servers: list["_Server"]) -> None:
+def _close_servers(servers: list["GradingServer"]) -> None:
     for server in list(servers):
         server.close()
     servers.clear()
@@ -555,7 +556,7 @@ SERVER_START_LIMIT = 120.0
 _FORK_START_LIMIT = 30.0
 
 
-class _Server:
+class GradingServer:
     """One grading server: ``bwrap … python -m course.grading._sandbox_server``, with its control socket."""
 
     def __init__(self, sandbox: Sandbox, wait: bool = True) -> None:
@@ -645,7 +646,7 @@ class ForkedProcess:
 
     def __init__(self, sandbox: Sandbox, channel: Any, notebook: Path, plan: str, uid: int | None) -> None:
         self.sandbox, self.channel, self.notebook, self.plan, self.uid = sandbox, channel, notebook, plan, uid
-        self.server: _Server | None = None
+        self.server: GradingServer | None = None
         self.capture_errors = False  # the check's wish; a server keeps its stderr anyway
         self._errors = None
         self._pid: int | None = None
