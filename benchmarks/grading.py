@@ -48,6 +48,10 @@ def _kernel_seconds(notebook_path: Path) -> tuple[float, float]:
     return started - start, end - started
 
 
+def _spread(rates: list[float]) -> str:
+    return ", ".join(f"{rate:.0f}" for rate in rates)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
@@ -55,6 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=None)
     parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
                         help="how each submission's process starts (course.grade --isolation)")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="rounds of both ways, alternating (the best round of each is compared)")
     parser.add_argument("--sandbox-per-submission", action="store_true",
                         help="sandboxed run without the forking grading server (the fallback where the "
                              "kernel refuses nested namespaces)")
@@ -81,10 +87,6 @@ def main(argv: list[str] | None = None) -> int:
                                   if "hidden-tests" not in cell.get("metadata", {}).get("tags", [])]
                 nbformat.write(notebook, folder / path.name)
         autograders = batch.load_autograders(scratch / "autograder")
-        # the server process starts (and imports NumPy, SymPy, the course) once per batch
-        book = batch.grade(scratch / "submissions", scratch / "out", autograders, jobs=jobs, quiet=True,
-                           isolation=args.isolation, sandbox=None)
-        timings = book.timings
         # the same class in bubblewrap (course.grading.sandbox): by default each submission is forked from
         # one sandboxed grading server per job; --sandbox-per-submission starts a sandboxed interpreter each
         from course.grading import sandbox as sandboxes
@@ -92,13 +94,23 @@ def main(argv: list[str] | None = None) -> int:
         if box is not None and args.sandbox_per_submission:
             box.close()
             box.forking = False
-        if box is not None:
-            whole = time.perf_counter()
-            boxed = batch.grade(scratch / "submissions", scratch / "boxed", autograders, jobs=jobs, quiet=True,
-                                sandbox=box)
-            boxed_servers = time.perf_counter() - whole - boxed.seconds
-            boxed_timings = boxed.timings
-        per_minute = book.submissions / book.seconds * 60
+        # the two ways alternate, so that a change in the machine's load reaches both alike
+        plain_rates: list[float] = []
+        boxed_rates: list[float] = []
+        for round_number in range(args.repeat):
+            # the server process starts (and imports NumPy, SymPy, the course) once per batch
+            book = batch.grade(scratch / "submissions", scratch / f"out{round_number}", autograders, jobs=jobs,
+                               quiet=True, isolation=args.isolation, sandbox=None)
+            timings = book.timings
+            plain_rates.append(book.submissions / book.seconds * 60)
+            if box is not None:
+                whole = time.perf_counter()
+                boxed = batch.grade(scratch / "submissions", scratch / f"boxed{round_number}", autograders,
+                                    jobs=jobs, quiet=True, sandbox=box)
+                boxed_servers = time.perf_counter() - whole - boxed.seconds
+                boxed_timings = boxed.timings
+                boxed_rates.append(boxed.submissions / boxed.seconds * 60)
+        per_minute = max(plain_rates)
         kernel_start, kernel_work = _kernel_seconds(SOLUTIONS_DIR / "05_ray_sphere.ipynb")
 
     import subprocess
@@ -109,8 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     starts = [start for _, _, start, _ in timings]
     answered = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 0]
     blank = [total - start for student, _, start, total in timings if int(student[-3:]) % 2 == 1]
-    print(f"graded {book.submissions} notebooks ({args.isolation}) on {jobs} processes in {book.seconds:.1f} s: "
-          f"{per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
+    print(f"graded {book.submissions} notebooks ({args.isolation}) on {jobs} processes, last round in "
+          f"{book.seconds:.1f} s; best round {per_minute:.0f} notebooks/min (goal ≥ {GOAL_PER_MINUTE:.0f} on 2 cores)")
     print(f"per notebook (medians): process start {statistics.median(starts) * 1000:.0f} ms; work "
           f"(cells run, answers judged) {statistics.median(answered):.2f} s answered, "
           f"{statistics.median(blank):.2f} s blank")
@@ -126,17 +138,19 @@ def main(argv: list[str] | None = None) -> int:
         boxed_totals = [total for *_, total in boxed_timings]
         plain_totals = [total for *_, total in timings]
         how = "a fresh interpreter per notebook" if not box.forking else "each notebook forked from a grading server"
-        print(f"sandboxed (bubblewrap, {how}): {boxed.submissions} notebooks in "
+        print(f"sandboxed (bubblewrap, {how}): {boxed.submissions} notebooks, last round in "
               f"{boxed.seconds:.1f} s = {boxed.submissions / boxed.seconds * 60:.0f} notebooks/min; per notebook "
               f"(median) {statistics.median(boxed_totals):.2f} s with the sandbox, of which start "
               f"{statistics.median(boxed_starts):.2f} s, against {statistics.median(plain_totals):.2f} s without "
               f"(ratio {statistics.median(boxed_totals) / max(statistics.median(plain_totals), 1e-6):.1f}×)")
-        boxed_per_minute = boxed.submissions / boxed.seconds * 60
+        boxed_per_minute = max(boxed_rates)
         if box.forking:
             print(f"once per batch, not counted above: {jobs} sandboxed grading servers' start, side by side, "
                   f"{boxed_servers:.1f} s (one of them already started by the sandbox's check)")
-        print(f"side by side, one run: sandboxed {boxed_per_minute:.0f} notebooks/min, unsandboxed "
-              f"{per_minute:.0f} notebooks/min: unsandboxed / sandboxed = {per_minute / boxed_per_minute:.2f}× "
+        print(f"side by side, one run, best of {args.repeat} alternating rounds: sandboxed "
+              f"{boxed_per_minute:.0f} notebooks/min (rounds {_spread(boxed_rates)}), unsandboxed "
+              f"{per_minute:.0f} notebooks/min (rounds {_spread(plain_rates)}): "
+              f"unsandboxed / sandboxed = {per_minute / boxed_per_minute:.2f}× "
               f"(goal: sandboxed ≥ {SANDBOXED_GOAL_PER_MINUTE:.0f}/min on 2 cores, within "
               f"{SANDBOX_RATIO_GOAL:g}×)")
     return 0
