@@ -29,6 +29,7 @@ A scene is plain data (:class:`Scene` with :class:`Sphere`, :class:`PlaneSurface
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
@@ -262,13 +263,17 @@ def many_spheres_scene(count: int, seed: int = 0) -> Scene:
 SCENE_SIZE_LIMITS = (1e-150, 1e150)
 
 
-def _check_scene_size(scene: Scene) -> None:
+def _check_scene_size(scene: Scene, spheres: "_SphereArrays | None" = None) -> None:
     sizes = [float(np.max(np.abs(np.asarray(scene.camera.E, dtype=float)))),
              float(scene.camera.width),
              float(np.max(np.abs(np.asarray(scene.light.position, dtype=float))))]
-    for sphere in scene.spheres:
-        sizes.append(float(np.max(np.abs(np.asarray(sphere.centre, dtype=float)))))
-        sizes.append(float(sphere.r))
+    if spheres is not None:
+        if len(spheres.radii):
+            sizes += [float(np.max(np.abs(spheres.centres))), float(np.max(spheres.radii))]
+    else:
+        for sphere in scene.spheres:
+            sizes.append(float(np.max(np.abs(np.asarray(sphere.centre, dtype=float)))))
+            sizes.append(float(sphere.r))
     for surface in list(scene.planes) + [PlaneSurface(scene.camera.screen)]:
         plane = as_plane(surface.plane)
         sizes.append(abs(plane.D) / float(np.linalg.norm(plane.normal)))
@@ -287,6 +292,58 @@ def _check_scene_size(scene: Scene) -> None:
         )
 
 
+class _SphereArrays(NamedTuple):
+    """The spheres of a scene as arrays, checked."""
+
+    centres: NDArray[np.float64]   # (S, 3)
+    radii: NDArray[np.float64]     # (S,)
+    colours: NDArray[np.float64]   # (S, 3)
+    mirrors: NDArray[np.float64]   # (S,)
+
+
+#: The kinds of number a "plain" sphere holds (see _plain_spheres); bool is not among them.
+_PLAIN_NUMBERS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+_PLAIN_TRIPLES = frozenset({tuple, list})
+
+
+def _plain_spheres(spheres) -> _SphereArrays | None:
+    """The spheres as arrays when every one is plain and valid, else None.
+
+    Plain: a :class:`Sphere` whose centre and colour are tuples or lists of three numbers
+    of a kind in :data:`_PLAIN_NUMBERS` and whose r and mirror are such numbers. Valid:
+    what the checks of :func:`check_scene` ask (finite centres, r > 0, colours and mirror
+    in [0, 1]). The kinds are looked at once per list (sets of types, no Python loop per
+    sphere) and the values once per array, so 10,000 spheres take milliseconds instead of
+    the half second of one check per sphere. Anything else (another kind of number, an
+    array as a centre, a value out of range) gives None, and the checks then run sphere
+    by sphere and say what is wrong, as before.
+    """
+    if not spheres or set(map(type, spheres)) != {Sphere}:
+        return None
+    centres = [sphere.centre for sphere in spheres]
+    colours = [sphere.colour for sphere in spheres]
+    radii = [sphere.r for sphere in spheres]
+    mirrors = [sphere.mirror for sphere in spheres]
+    for triples in (centres, colours):
+        if not set(map(type, triples)) <= _PLAIN_TRIPLES or set(map(len, triples)) != {3}:
+            return None
+        if not set(map(type, itertools.chain.from_iterable(triples))) <= _PLAIN_NUMBERS:
+            return None
+    if not (set(map(type, radii)) | set(map(type, mirrors))) <= _PLAIN_NUMBERS:
+        return None
+    try:
+        arrays = _SphereArrays(np.array(centres, dtype=float), np.array(radii, dtype=float),
+                               np.array(colours, dtype=float), np.array(mirrors, dtype=float))
+    except (OverflowError, TypeError, ValueError):
+        return None
+    with np.errstate(invalid="ignore"):
+        valid = (np.all(np.isfinite(arrays.centres)) and np.all(np.isfinite(arrays.radii))
+                 and np.all(arrays.radii > 0)
+                 and np.all((arrays.colours >= 0) & (arrays.colours <= 1))
+                 and np.all((arrays.mirrors >= 0) & (arrays.mirrors <= 1)))
+    return arrays if valid else None
+
+
 def check_scene(scene: Scene) -> None:
     """Raise ValueError, in the lecture's words, for anything :func:`render` cannot draw.
 
@@ -295,12 +352,18 @@ def check_scene(scene: Scene) -> None:
     screen has a positive width and ``up`` is not perpendicular to the screen; the
     light is a finite point with intensity ≥ 0.
     """
+    _check_scene(scene)
+
+
+def _check_scene(scene: Scene) -> _SphereArrays:
+    """check_scene, returning the spheres as arrays."""
     validate.instance(scene, Scene, "scene", "a Scene (see lecture_scene())")
     validate.instance(scene.camera, Camera, "scene.camera", "a Camera")
     validate.instance(scene.light, Light, "scene.light", "a Light")
     for field in ("spheres", "planes"):
         validate.instance(getattr(scene, field), (list, tuple), f"scene.{field}", "a list")
-    for index, sphere in enumerate(scene.spheres):
+    arrays = _plain_spheres(scene.spheres)
+    for index, sphere in enumerate(scene.spheres if arrays is None else ()):
         name = f"spheres[{index}]"
         validate.instance(sphere, Sphere, name, "a Sphere")
         validate.point(sphere.centre, f"{name}.centre", what="the centre (h, k, l)")
@@ -326,8 +389,15 @@ def check_scene(scene: Scene) -> None:
     validate.point(scene.camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
     as_plane(scene.camera.screen, "camera.screen")
     validate.positive(scene.camera.width, "camera.width", " (the width of the screen)")
-    _check_scene_size(scene)
+    if arrays is None:
+        spheres = scene.spheres
+        arrays = _SphereArrays(np.array([s.centre for s in spheres], dtype=float).reshape(-1, 3),
+                               np.array([s.r for s in spheres], dtype=float),
+                               np.array([s.colour for s in spheres], dtype=float).reshape(-1, 3),
+                               np.array([s.mirror for s in spheres], dtype=float))
+    _check_scene_size(scene, arrays)
     screen_frame(scene.camera, 1, 1)
+    return arrays
 
 
 # --------------------------------------------------------------------------------------
@@ -488,17 +558,21 @@ class _Packed(NamedTuple):
     surface_sizes: NDArray[np.float64]  # (K + 1,)
 
 
-def _pack(scene: Scene) -> _Packed:
-    check_scene(scene)
-    centres = np.array([s.centre for s in scene.spheres], dtype=float).reshape(-1, 3)
-    radii = np.array([s.r for s in scene.spheres], dtype=float)
+def _pack(scene: Scene, many_origins: bool | str = True) -> _Packed:
+    """The scene as arrays, with the sphere index of rays that do not share an origin
+    (mirror rays) when ``many_origins`` is True, or is "mirrors" and a surface is a mirror;
+    False skips it (a trace of primary rays, shadow rays, a render without a bounce)."""
+    spheres = _check_scene(scene)
+    centres, radii = spheres.centres, spheres.radii
     planes = [as_plane(p.plane) for p in scene.planes]
     plane_normals = np.array([p.normal for p in planes], dtype=float).reshape(-1, 3)
     plane_D = np.array([p.D for p in planes], dtype=float)
     plane_unit_normals = np.array([p.unit_normal for p in planes], dtype=float).reshape(-1, 3)
     surfaces = list(scene.spheres) + list(scene.planes)
-    colours = np.array([s.colour for s in surfaces] + [scene.background], dtype=float).T.copy()
-    mirrors = np.array([s.mirror for s in surfaces] + [0.0], dtype=float)
+    colours = np.concatenate([spheres.colours,
+                              np.array([s.colour for s in scene.planes], dtype=float).reshape(-1, 3),
+                              np.array([scene.background], dtype=float)]).T.copy()
+    mirrors = np.concatenate([spheres.mirrors, np.array([s.mirror for s in scene.planes] + [0.0], dtype=float)])
     count = len(surfaces) + 1
     normal_centres = np.zeros((3, count))
     normal_centres[:, :len(radii)] = centres.T
@@ -516,7 +590,9 @@ def _pack(scene: Scene) -> _Packed:
                    float(scene.light.intensity), float(scene.ambient),
                    np.asarray(scene.background, dtype=float),
                    None if scene.shadow_offset is None else float(scene.shadow_offset),
-                   cluster_spheres(centres, radii) if len(radii) >= CULL_FROM_SPHERES else None,
+                   (cluster_spheres(centres, radii)
+                    if len(radii) >= CULL_FROM_SPHERES and (many_origins is True or (
+                        many_origins == "mirrors" and bool(np.any(mirrors > 0)))) else None),
                    _surface_sizes(centres, radii, plane_normals, plane_D))
 
 
@@ -779,7 +855,7 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
     -------
     blocked : (N,) bool
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins=False)
     point_rows = validate.points(points, "points", what="a hit point")
     origins = np.ascontiguousarray(point_rows.values.T)
     if offset is not None:
@@ -981,7 +1057,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
     >>> round(float(hits.t[17, 31]), 12), int(hits.index[17, 31])
     (5.2, 0)
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins=False)
     width, height = validate.image_size(width, height)
     tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)
     frame = screen_frame(scene.camera, width, height)
@@ -1048,7 +1124,7 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     image : (height, width, 3) float
         Row 0 is the top of the picture.
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins="mirrors" if bounce is True or bounce is np.True_ else False)
     width, height = validate.image_size(width, height)
     offset = (packed.offset if shadow_offset is None
               else validate.non_negative(shadow_offset, "shadow_offset", " (it is a distance, or None)"))
