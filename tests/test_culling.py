@@ -160,3 +160,67 @@ def test_a_sphere_beyond_the_range_of_squares_is_never_culled_away():
                                                   np.array([s.centre for s in scene.spheres]),
                                                   np.array([s.r for s in scene.spheres]), 1e200)
     assert np.count_nonzero(spheres == 20) == rays.shape[1]
+
+
+# --------------------------------------------------------------------------------------
+# The primary rays' pixel rectangles (raytrace._PixelRectangles)
+# --------------------------------------------------------------------------------------
+
+
+def _primary_directions(scene, width, height, within):
+    frame = rt.screen_frame(scene.camera, width, height)
+    rows = [directions for _, directions in rt._tiles(frame, width, height, width * height, within)]
+    return frame, np.concatenate(rows, axis=1)
+
+
+@pytest.mark.parametrize("within", [(0.5, 0.5), (0.25, 0.75)], ids=["centre", "subpixel"])
+@pytest.mark.parametrize("shift, size", [(0.0, 1.0), (1e6, 1.0), (0.0, 1e-6), (3e3, 1e3)],
+                         ids=["as-is", "moved-1e6", "scaled-1e-6", "moved-and-scaled"])
+@pytest.mark.parametrize("seed", range(3))
+def test_pixel_rectangles_keep_every_pair_that_meets(seed, shift, size, within):
+    scene = scattered_scene(seed, 150)
+    moved = lambda p: tuple(float(size * x + shift) for x in p)  # noqa: E731
+    camera = scene.camera
+    A, B, C, D = camera.screen
+    E = np.asarray(camera.E)
+    # The same screen, through the moved and scaled foot of the perpendicular from E.
+    foot = E - (np.dot((A, B, C), E) + D) / np.dot((A, B, C), (A, B, C)) * np.array([A, B, C])
+    screen = (A, B, C, -float(np.dot((A, B, C), moved(foot))))
+    scene = rt.Scene(camera=rt.Camera(moved(E), screen, camera.width * size),
+                     light=scene.light,
+                     spheres=[rt.Sphere(moved(s.centre), s.r * size) for s in scene.spheres])
+    width, height = 72, 40
+    frame, directions = _primary_directions(scene, width, height, within)
+    packed = rt._pack(scene, many_origins=False)
+    rectangles = rt._PixelRectangles(packed, frame, width, height, within)
+    rays, spheres = rectangles.pairs(slice(0, height))
+    expected = _hitting_pairs(frame.E[:, None], directions, packed.centres, packed.radii)
+    assert expected, "the scene should have hits"
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+    # And by tiles of a few rows, the same pairs.
+    tiled = set()
+    for top in range(0, height, 7):
+        tile_rays, tile_spheres = rectangles.pairs(slice(top, min(height, top + 7)))
+        tiled |= set(zip((tile_rays + top * width).tolist(), tile_spheres.tolist()))
+    assert tiled == set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_pixel_rectangles_keep_rays_that_graze_small_far_spheres():
+    # Spheres placed so that pixel rays pass them at exactly r (the exact test's knife edge).
+    scene = rt.many_spheres_scene(10)
+    width, height = 64, 36
+    frame, directions = _primary_directions(scene, width, height, (0.5, 0.5))
+    rng = np.random.default_rng(3)
+    picked = rng.choice(width * height, 40, replace=False)
+    distances = rng.uniform(2.0, 40.0, 40)
+    radii = rng.uniform(1e-4, 0.05, 40)
+    sideways = rng.normal(size=(3, 40))
+    sideways -= np.sum(sideways * directions[:, picked], axis=0) * directions[:, picked]
+    sideways *= radii / np.linalg.norm(sideways, axis=0)
+    centres = frame.E[:, None] + distances * directions[:, picked] + sideways
+    spheres = [rt.Sphere(tuple(c), float(r)) for c, r in zip(centres.T, radii)]
+    scene = rt.Scene(camera=scene.camera, light=scene.light, spheres=spheres)
+    packed = rt._pack(scene, many_origins=False)
+    rays, found = rt._PixelRectangles(packed, frame, width, height, (0.5, 0.5)).pairs(slice(0, height))
+    expected = _hitting_pairs(frame.E[:, None], directions, packed.centres, packed.radii)
+    assert expected <= set(zip(rays.tolist(), found.tolist()))
