@@ -60,8 +60,13 @@ __all__ = [
 MAX_ANGLE_FROM_AXIS = math.radians(60.0)
 
 #: Rays per cell of the grid, on average. Fewer cells cost less to fill; smaller cells
-#: pair a small sphere with fewer rays it misses. 16–64 measure alike.
-RAYS_PER_CELL = 32
+#: pair a small sphere with fewer rays it misses. A pair the sphere misses costs a whole
+#: exact test, a cell of the rectangle only a few index operations, so cells as fine as
+#: the rays pay: counted over one 1920×1080 render (shadows and one bounce) of 10,000
+#: random spheres, 32 rays per cell gave 12.1 M pairs (in the shadow rays of a few hundred
+#: mirror hits, cells of 32 rays paired each with thousands of spheres), 8 gave 4.6 M,
+#: 1 gave 0.71 M, and the index work fell with them (13.4 M entries to 2.2 M).
+RAYS_PER_CELL = 1
 
 #: At most this many cells, so that a cell number fits in 16 bits (NumPy then sorts
 #: the rays by cell with a radix sort).
