@@ -964,9 +964,10 @@ def intersect_ray_sphere(E: ArrayLike, v: ArrayLike, centre: ArrayLike, r: float
     else:
         d_rows = directions[0]
 
-    d = d_rows if one_direction else _unit_rows(d_rows, "v", single)
     eye = eyes[0][0] if one_eye else eyes[0]
-    code, t1, t2, P1, P2, t_visible, discriminant = _hits_block_by_block(eye, d, centre_point, radius)
+    # Many directions are normalised block by block, while each block is in the cache.
+    code, t1, t2, P1, P2, t_visible, discriminant = _hits_block_by_block(
+        eye, d_rows, centre_point, radius, normalise=not one_direction, single=single)
     case = _CASE_NAMES[code]
     if single:
         return RaySphereIntersection(str(case[0]), float(t1[0]), float(t2[0]), P1[0], P2[0],
@@ -982,24 +983,23 @@ RAYS_PER_BLOCK = 16384
 
 
 def _hits_block_by_block(eye: NDArray[np.float64], d: NDArray[np.float64],
-                         centre: NDArray[np.float64], r: float):
-    """:func:`ray_sphere_hits` on blocks of :data:`RAYS_PER_BLOCK` rays.
+                         centre: NDArray[np.float64], r: float, normalise: bool = False,
+                         single: bool = False):
+    """:func:`ray_sphere_hits` on blocks of :data:`RAYS_PER_BLOCK` rays, into whole arrays.
 
     Each row's arithmetic is the same as in one pass over all rows, so the results are
     the same to the last bit (tests/test_kernels.py); only the order in which memory is
-    touched differs.
+    touched differs. ``normalise``: d holds directions of any length, made unit vectors
+    v̂ = v/|v| here, a block at a time (validate.unit_rows, which works row by row).
     """
     count = len(d)
-    if count <= RAYS_PER_BLOCK:
-        return ray_sphere_hits(eye, d, centre, r)
-    results = None
+    results = (np.empty(count, dtype=np.int8), np.empty(count), np.empty(count),
+               np.empty((count, 3)), np.empty((count, 3)), np.empty(count), np.empty(count))
     for start in range(0, count, RAYS_PER_BLOCK):
         rows = slice(start, start + RAYS_PER_BLOCK)
-        block = ray_sphere_hits(eye if eye.ndim == 1 else eye[rows], d[rows], centre, r)
-        if results is None:
-            results = [np.empty((count,) + part.shape[1:], dtype=part.dtype) for part in block]
-        for output, part in zip(results, block):
-            output[rows] = part
+        block_d = _unit_rows(d[rows], "v", single, first_row=start) if normalise else d[rows]
+        ray_sphere_hits(eye if eye.ndim == 1 else eye[rows], block_d, centre, r,
+                        out=tuple(result[rows] for result in results))
     return results
 
 
@@ -1022,7 +1022,7 @@ def _power_of_two_units(f: NDArray[np.float64], r: float):
 
 
 def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: NDArray[np.float64],
-                    r: float):
+                    r: float, out: tuple | None = None):
     """The body of :func:`intersect_ray_sphere` for checked rays, unchecked.
 
     With f = E − (h, k, l): the roots of the lecture's quadratic from
@@ -1041,6 +1041,9 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
         Unit directions v̂.
     centre : (3,) float
     r : float
+    out : tuple of arrays or None
+        Arrays of the shapes returned below (code of any integer type) to write the
+        results into, or None for new arrays.
 
     Returns
     -------
@@ -1085,13 +1088,32 @@ def ray_sphere_hits(eye: NDArray[np.float64], d: NDArray[np.float64], centre: ND
             discriminant *= units
             discriminant *= units
     discriminant[tangent] = 0.0
-    code = 2 * two + tangent
     # The visibility rule of the workbook (and of course.raytrace): the first t > 0. An eye
     # on the surface does not see the point it stands on (t = 0, or −0.0 looking out).
     t_visible = np.where(t1 > 0, t1, np.where(t2 > 0, t2, np.nan))
-    P1 = _on_sphere(eye, t1, d, centre, r)
-    P2 = _on_sphere(eye, t2, d, centre, r)
-    return code, t1, t2, P1, P2, t_visible, discriminant
+    if out is None:
+        out = (np.empty(len(d), dtype=np.int8), t1, t2, np.empty((len(d), 3)), np.empty((len(d), 3)),
+               t_visible, discriminant)
+    code_out, t1_out, t2_out, P1_out, P2_out, t_visible_out, discriminant_out = out
+    np.add(2 * two, tangent, out=code_out, casting="unsafe")
+    for result, value in ((t1_out, t1), (t2_out, t2), (t_visible_out, t_visible),
+                          (discriminant_out, discriminant)):
+        if result is not value:
+            result[...] = value
+    # Only the rays that meet the sphere have points; the others' rows are NaN, which is
+    # what E + t·v̂ gives for t = NaN, without the arithmetic.
+    met = np.flatnonzero(two | tangent)
+    everyone = len(met) == len(d)
+    eye_met = eye if eye.ndim == 1 or everyone else eye[met]
+    d_met = d if everyone else d[met]
+    for points, t in ((P1_out, t1), (P2_out, t2)):
+        on_sphere = _on_sphere(eye_met, t if everyone else t[met], d_met, centre, r)
+        if everyone:
+            points[...] = on_sphere
+        else:
+            points[...] = np.nan
+            points[met] = on_sphere
+    return out
 
 
 def _on_sphere(eye, t, d, centre, r) -> NDArray[np.float64]:
