@@ -110,3 +110,26 @@ def test_hit_points_lie_on_the_sphere_to_a_few_ulp_of_r_however_far_the_eye(dist
     for P in (hit.P1[seen], hit.P2[seen]):
         off_surface = np.abs(np.linalg.norm(P, axis=1) - r) / r
         assert off_surface.max() <= 4e-16
+
+
+def test_points_are_the_reprojection_of_every_ray_that_meets_and_nan_for_the_rest(monkeypatch):
+    # Only the rays that meet the sphere are re-projected. From E = (0, 0, −5) the unit
+    # sphere at the origin subtends sin α = 1/5: rays at α are tangents, and random rays
+    # around the axis hit and miss, so both the rows computed and those left NaN are checked.
+    eye, centre, r = np.array([0.0, 0.0, -5.0]), np.zeros(3), 1.0
+    rng = np.random.default_rng(4)
+    spread = rng.normal(size=(3000, 3)) * [0.25, 0.25, 0.0] + [0.0, 0.0, 1.0]
+    around = rng.uniform(0.0, 2.0 * np.pi, 200)
+    tangents = np.stack([0.2 * np.cos(around), 0.2 * np.sin(around), np.full(200, np.sqrt(0.96))], axis=1)
+    d = _exact_units(np.concatenate([spread, tangents]))
+    monkeypatch.setattr(numeric, "RAYS_PER_BLOCK", 640)
+    hit = intersect_ray_sphere(eye, d, centre, r)
+    met = hit.case != "none"
+    assert 100 < met.sum() < len(d) - 100 and np.any(hit.case == "tangent")
+    for t, P in ((hit.t1, hit.P1), (hit.t2, hit.P2)):
+        # (h, k, l) + r·(P − (h, k, l))/|P − (h, k, l)| with P = E + t·v̂, in the kernel's order.
+        offset = [(t * d[:, axis] + (eye[axis] - centre[axis])) / r for axis in range(3)]
+        length = np.sqrt(offset[0] * offset[0] + offset[1] * offset[1] + offset[2] * offset[2])
+        expected = np.stack([(offset[axis] / length) * r + centre[axis] for axis in range(3)], axis=1)
+        assert np.array_equal(P[met], expected[met])
+        assert np.all(np.isnan(P[~met]))
