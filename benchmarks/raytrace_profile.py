@@ -26,7 +26,9 @@ It prints four things, all from one run:
    (``culling.cluster_spheres``, now) against grouped with its neighbours (before), on the
    RTIOW cover and on 1000 random spheres, interleaved in the same run, and whether the
    images are identical.
-4. The machine's load at the start and the end, because wall times on a loaded machine
+4. The peak traced memory (tracemalloc) of one ``render`` and one ``trace`` of the lecture
+   scene and of 10,000 random spheres (1000 with ``--quick``), and their ratio.
+5. The machine's load at the start and the end, because wall times on a loaded machine
    grow with what else runs.
 
 The RTIOW cover scene is the final picture of Peter Shirley's "Ray Tracing in One Weekend":
@@ -355,12 +357,44 @@ def large_sphere_grouping(width: int, height: int, repeats: int, scenes):
               f"images {'identical' if same else 'DIFFERENT'}", flush=True)
 
 
+def peak_memory(function) -> float:
+    """The peak traced memory of one call, in MB (tracemalloc sees NumPy's arrays too)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        function()
+        return tracemalloc.get_traced_memory()[1] / 1e6
+    finally:
+        tracemalloc.stop()
+
+
+def print_peak_memory(width: int, height: int, count: int):
+    lecture, many = rt.lecture_scene(), rt.many_spheres_scene(count)
+    print(f"\npeak traced memory (tracemalloc), {width}×{height}:")
+    print(f"| call | lecture scene (3 spheres) | {count:,} spheres | ratio |")
+    print("|---|---|---|---|")
+    for name in ("render", "trace"):
+        function = getattr(rt, name)
+        ours = peak_memory(lambda: function(lecture, width, height))
+        theirs = peak_memory(lambda: function(many, width, height))
+        print(f"| {name} | {ours:.0f} MB | {theirs:.0f} MB | {theirs / ours:.2f}× |", flush=True)
+
+
 def one_sphere_kernel(width: int, height: int, repeats: int):
     path = Path(__file__).resolve().parent / "ray_sphere.py"
     specification = importlib.util.spec_from_file_location("benchmark_ray_sphere", path)
     module = importlib.util.module_from_spec(specification)
     specification.loader.exec_module(module)
     return module.run(width, height, repeats)
+
+
+def machine_load() -> tuple[float, float, float]:
+    """The load averages over 1, 5 and 15 minutes; NaN where the system has none (Windows)."""
+    try:
+        return os.getloadavg()
+    except (AttributeError, OSError):
+        return (math.nan, math.nan, math.nan)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -372,12 +406,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--skip-profile", action="store_true")
     parser.add_argument("--skip-embree", action="store_true")
     parser.add_argument("--skip-grouping", action="store_true")
+    parser.add_argument("--skip-memory", action="store_true")
     args = parser.parse_args(argv)
     width, height = (640, 360) if args.quick else (1920, 1080)
     counts = [1, 100, 1000] if args.quick else [1, 100, 1000, 10000]
     repeats = args.repeats or 3
     slow_repeats = args.slow_repeats or (repeats if args.quick else 1)
-    load_start = os.getloadavg()
+    load_start = machine_load()
     print(f"ray tracer profile: {width}×{height}, best of {repeats}; "
           f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, NumPy {np.__version__}; "
@@ -427,7 +462,9 @@ def main(argv: list[str] | None = None) -> int:
         large_sphere_grouping(width, height, slow_repeats + 1,
                               [("RTIOW cover", rtiow_cover_scene()),
                                ("1000 random spheres (no large sphere)", rt.many_spheres_scene(1000))])
-    load_end = os.getloadavg()
+    if not args.skip_memory:
+        print_peak_memory(width, height, counts[-1])
+    load_end = machine_load()
     print(f"\nload average {load_start[0]:.1f} at the start, {load_end[0]:.1f} at the end "
           f"({os.cpu_count()} cores): measured under that load")
     return 0
