@@ -22,10 +22,13 @@ It prints four things, all from one run:
    ``numeric.intersect_ray_sphere`` on one sphere (``benchmarks/ray_sphere.py``). Each time
    is the best of N interleaved runs, printed with its spread (worst − best)/best and the
    process's CPU time (on a shared machine the CPU time is the steadier measure).
-3. ``render`` with a sphere far larger than the others in a sphere group of its own
-   (``culling.cluster_spheres``, now) against grouped with its neighbours (before), on the
-   RTIOW cover and on 1000 random spheres, interleaved in the same run, and whether the
-   images are identical.
+3. ``render`` with three ways of culling the mirror rays, on the RTIOW cover, 1000 and
+   10,000 random spheres (1000 with ``--quick``), interleaved in the same run, and whether
+   the images are identical: the bounding-volume hierarchy (``culling.sphere_hierarchy``
+   and ``pairs_in_hierarchy``, now), the same hierarchy with the spheres far larger than
+   the others inside the tree instead of roots of their own (``alone_above=None``), and
+   the groups of neighbouring spheres that came before it (``culling.cluster_spheres`` and
+   ``pairs_near_rays``).
 4. The peak traced memory (tracemalloc) of one ``render`` and one ``trace`` of the lecture
    scene and of 10,000 random spheres (1000 with ``--quick``), and their ratio.
 5. The machine's load at the start and the end, because wall times on a loaded machine
@@ -110,15 +113,15 @@ def rtiow_cover_scene(seed: int = RTIOW_SEED) -> rt.Scene:
 
 #: The rows of the profile, in the order a ray meets them.
 PASSES = [
-    ("scene packing", "check_scene, the scene as arrays, the sphere clusters (once per render)"),
+    ("scene packing", "check_scene, the scene as arrays, the sphere hierarchy (once per render)"),
     ("primary rays: directions", "v̂ for every pixel of a tile"),
     ("primary rays: nearest hit", "the spheres and planes each ray meets first (exact tests)"),
-    ("culling: primary rays", "course.culling.candidate_pairs from E"),
+    ("culling: primary rays", "the pixel rectangles of the spheres (raytrace._PixelRectangles), or candidate_pairs from E"),
     ("shading", "hit points, normals, Lambert, checkerboard, spawn offsets"),
     ("shadow rays", "the test of the lit hits against the scene (exact tests)"),
     ("culling: shadow rays", "candidate_pairs from the light"),
     ("mirror rays: nearest hit", "the reflected rays' first hits"),
-    ("culling: mirror rays", "course.culling.pairs_near_rays"),
+    ("culling: mirror rays", "course.culling.pairs_in_hierarchy"),
     ("mirror rays: shading + shadow rays", "what a mirror shows, its shadow rays and their culling"),
     ("mirror rays: reflect and mix", "r̂ = v̂ − 2(v̂·n̂)n̂, and the colours mixed"),
     ("image assembly", "tiles written into the image, clip to [0, 1], and all time outside the passes above"),
@@ -138,7 +141,8 @@ class PassClock:
     def _label(self, name: str) -> str:
         mirror = self._kind[-1] == "mirror"
         in_shadow_test = any(frame[5] == "_blocked" for frame in self._stack)
-        if name in ("candidate_pairs", "pairs_near_rays"):
+        if name in ("candidate_pairs", "pairs_near_rays", "pairs_in_hierarchy", "_primary_pairs",
+                    "_PixelRectangles.pairs"):
             if mirror:
                 return "mirror rays: shading + shadow rays" if in_shadow_test else "culling: mirror rays"
             return "culling: shadow rays" if in_shadow_test else "culling: primary rays"
@@ -161,8 +165,17 @@ class PassClock:
             self._stack[-1][3] += wall
             self._stack[-1][4] += cpu
 
+    @staticmethod
+    def _owner(name: str):
+        """The object that holds ``name`` (a class for "Class.method") and the attribute."""
+        if "." in name:
+            owner, attribute = name.split(".")
+            return getattr(rt, owner), attribute
+        return rt, name
+
     def _wrap(self, name):
-        function = getattr(rt, name)
+        owner, attribute = self._owner(name)
+        function = getattr(owner, attribute)
         self._originals[name] = function
 
         if name == "_tiles":
@@ -193,14 +206,15 @@ class PassClock:
         return wrapped
 
     def __enter__(self):
-        for name in ("_pack", "_tiles", "_nearest", "candidate_pairs", "pairs_near_rays", "_surface",
+        for name in ("_pack", "_tiles", "_nearest", "candidate_pairs", "pairs_in_hierarchy",
+                     "_primary_pairs", "_PixelRectangles.pairs", "_surface",
                      "_shade", "_albedo", "_blocked", "_render_rays", "_spawn_offsets"):
-            setattr(rt, name, self._wrap(name))
+            setattr(*self._owner(name), self._wrap(name))
         return self
 
     def __exit__(self, *exc):
         for name, function in self._originals.items():
-            setattr(rt, name, function)
+            setattr(*self._owner(name), function)
 
 
 def profile(scene: rt.Scene, width: int, height: int, repeats: int):
@@ -325,36 +339,41 @@ def against_embree(name: str, scene: rt.Scene, width: int, height: int, repeats:
     return result
 
 
-def large_sphere_grouping(width: int, height: int, repeats: int, scenes):
-    """render with the large spheres in groups of their own (now) and grouped (before).
+def mirror_ray_culling(width: int, height: int, repeats: int, scenes):
+    """render with the mirror rays culled by the hierarchy (now), by the hierarchy with the
+    large spheres inside the tree, and by the groups of neighbours (before), interleaved.
 
-    ``culling.cluster_spheres(..., alone_above=None)`` is the grouping before a sphere far
-    larger than the others got a group of its own; both run interleaved in this process.
+    The variants are swapped in as the functions ``course.raytrace`` builds and walks its
+    index with; the images of all three must be identical.
     """
     import functools
 
     from course import culling
 
-    grouped = functools.partial(culling.cluster_spheres, alone_above=None)
-    print(f"\nlarge spheres in groups of their own (now) vs grouped with their neighbours "
-          f"(before), render {width}×{height}, interleaved, best of {repeats}:")
+    variants = {
+        "hierarchy (now)": (culling.sphere_hierarchy, culling.pairs_in_hierarchy),
+        "hierarchy, large spheres in the tree": (
+            functools.partial(culling.sphere_hierarchy, alone_above=None), culling.pairs_in_hierarchy),
+        "groups of neighbours (before)": (culling.cluster_spheres, culling.pairs_near_rays),
+    }
+    print(f"\nmirror rays culled three ways, render {width}×{height}, interleaved, best of {repeats}:")
     for name, scene in scenes:
         images = {}
 
-        def render(before: bool):
-            rt.cluster_spheres = grouped if before else culling.cluster_spheres
+        def render(variant: str):
+            rt.sphere_hierarchy, rt.pairs_in_hierarchy = variants[variant]
             try:
-                images[before] = rt.render(scene, width, height)
+                images[variant] = rt.render(scene, width, height)
             finally:
-                rt.cluster_spheres = culling.cluster_spheres
+                rt.sphere_hierarchy, rt.pairs_in_hierarchy = culling.sphere_hierarchy, culling.pairs_in_hierarchy
 
-        result = interleaved({"before": lambda: render(True), "now": lambda: render(False)}, repeats)
-        before, now = result["before"], result["now"]
-        same = np.array_equal(images[True], images[False])
-        print(f"  {name}: before {before[0]:.3f} s (±{before[1]:.0%}, CPU {before[2]:.3f} s), "
-              f"now {now[0]:.3f} s (±{now[1]:.0%}, CPU {now[2]:.3f} s): before/now "
-              f"{before[0] / now[0]:.2f}× wall, {before[2] / now[2]:.2f}× CPU; "
-              f"images {'identical' if same else 'DIFFERENT'}", flush=True)
+        result = interleaved({variant: functools.partial(render, variant) for variant in variants}, repeats)
+        now = result["hierarchy (now)"]
+        same = all(np.array_equal(images["hierarchy (now)"], image) for image in images.values())
+        print(f"  {name}: " + "; ".join(
+            f"{variant} {value[0]:.3f} s (±{value[1]:.0%}, CPU {value[2]:.3f} s, "
+            f"{value[0] / now[0]:.2f}× now)" for variant, value in result.items())
+            + f"; images {'identical' if same else 'DIFFERENT'}", flush=True)
 
 
 def peak_memory(function) -> float:
@@ -405,7 +424,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="N for the RTIOW cover's renders (default: 1 at 1920×1080, else N)")
     parser.add_argument("--skip-profile", action="store_true")
     parser.add_argument("--skip-embree", action="store_true")
-    parser.add_argument("--skip-grouping", action="store_true")
+    parser.add_argument("--skip-mirror-culling", action="store_true")
     parser.add_argument("--skip-memory", action="store_true")
     args = parser.parse_args(argv)
     width, height = (640, 360) if args.quick else (1920, 1080)
@@ -458,10 +477,10 @@ def main(argv: list[str] | None = None) -> int:
             growth = [f"n^{math.log(by_n[b] / by_n[a]) / math.log(b / a):.2f} ({a}→{b})"
                       for a, b in zip(counts[1:-1], counts[2:])]
             print("growth of trace: " + ", ".join(growth))
-    if not args.skip_grouping:
-        large_sphere_grouping(width, height, slow_repeats + 1,
-                              [("RTIOW cover", rtiow_cover_scene()),
-                               ("1000 random spheres (no large sphere)", rt.many_spheres_scene(1000))])
+    if not args.skip_mirror_culling:
+        mirror_ray_culling(width, height, slow_repeats + 1,
+                           [("RTIOW cover", rtiow_cover_scene())]
+                           + [(f"{n} random spheres", rt.many_spheres_scene(n)) for n in counts[2:]])
     if not args.skip_memory:
         print_peak_memory(width, height, counts[-1])
     load_end = machine_load()

@@ -35,6 +35,8 @@ ray that the exact test would report as grazing is never dropped.
 This is a two-level spatial index, flat and vectorised (one NumPy pass per step,
 no loop over spheres or rays): the same broad phase / narrow phase split that a
 bounding-volume hierarchy (BVH) makes, specialised to rays that share an apex.
+Rays that do not share one (mirror rays) walk a BVH itself, :func:`sphere_hierarchy`
+and :func:`pairs_in_hierarchy`, one NumPy pass per level of the tree.
 
 Used by :mod:`course.raytrace` (notebook 07, "Many spheres").
 """
@@ -51,8 +53,9 @@ from course import validate
 from course.tolerances import TOL
 
 __all__ = [
-    "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
-    "candidate_pairs", "cluster_spheres", "pairs_near_rays",
+    "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER",
+    "SPHERES_PER_LEAF", "SphereClusters", "SphereHierarchy",
+    "candidate_pairs", "cluster_spheres", "pairs_in_hierarchy", "pairs_near_rays", "sphere_hierarchy",
 ]
 
 #: The widest angle between a ray and its bundle's axis that the screen of the apex
@@ -395,6 +398,266 @@ def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
     counts = np.array([len(g) for g in done], dtype=np.intp)
     members = np.concatenate(done) if done else np.empty(0, dtype=np.intp)
     return SphereClusters(bound_centres, bound_radii, members, np.cumsum(counts) - counts, counts)
+
+
+class SphereHierarchy(NamedTuple):
+    """A bounding-volume hierarchy (BVH) over spheres: boxes inside boxes, spheres in the leaves.
+
+    Every node is an axis-aligned box that holds its spheres; a node that is not a leaf
+    has two children, whose boxes lie inside its own. A ray that misses a node's box
+    misses every sphere below it, so a ray meets only the few leaves along its path:
+    about log₂ S boxes and a few spheres per leaf, where the groups of
+    :class:`SphereClusters` cost every group's bound and all spheres of the groups met.
+
+    Attributes
+    ----------
+    lows, highs : (B, 3) float
+        The corners of each node's box: every sphere of the node, widened by the tangent
+        band (r·(1 + TOL.tangent)), lies inside.
+    children : (B,) int
+        The first of the node's two children (the second is the next node), −1 for a leaf.
+    members : (S,) int
+        The sphere numbers, so ordered that every node's spheres are one run of them.
+    starts, counts : (B,) int
+        Node b holds ``members[starts[b]:starts[b] + counts[b]]``.
+    roots : (R,) int
+        The nodes no other node holds: the top of the tree, and each sphere larger than
+        ``alone_above`` median radii, a leaf of its own.
+    """
+
+    lows: NDArray[np.float64]
+    highs: NDArray[np.float64]
+    children: NDArray[np.intp]
+    members: NDArray[np.intp]
+    starts: NDArray[np.intp]
+    counts: NDArray[np.intp]
+    roots: NDArray[np.intp]
+
+
+#: Spheres per leaf of :func:`sphere_hierarchy`, at most. A box test costs about what a
+#: sphere test costs, so a leaf of a few spheres saves two levels of boxes for a few
+#: extra sphere tests. Measured (render at 960×540, interleaved): 1, 2 and 4 alike on the
+#: RTIOW cover and on 10,000 random spheres; 8 took 1.4× as long on the RTIOW cover.
+SPHERES_PER_LEAF = 4
+
+
+def sphere_hierarchy(centres: NDArray[np.float64], radii: NDArray[np.float64],
+                     per_leaf: int = SPHERES_PER_LEAF,
+                     alone_above: float | None = LARGE_SPHERE_RATIO) -> SphereHierarchy:
+    """A bounding-volume hierarchy over the spheres, built by halving along the longest side.
+
+    As :func:`cluster_spheres`, but the halving goes on down to leaves of ``per_leaf``
+    spheres, and every level is kept, with a box per node. It is built level by level with
+    NumPy (one sort per level, not a Python loop over nodes). A sphere of radius above
+    ``alone_above`` times the median radius is a leaf and a root of its own (a ground
+    sphere of radius 1000 in a box with small spheres would make that box, and every box
+    above it, 2000 across); None puts every sphere in the tree.
+
+    Parameters
+    ----------
+    centres : (S, 3) float
+    radii : (S,) float
+        r > 0 of every sphere.
+    per_leaf : int
+        At most this many spheres per leaf, ≥ 1.
+    alone_above : float or None
+        A sphere larger than this many median radii is a root of its own (> 0), or None.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a radius r ≤ 0, ``per_leaf`` < 1 and
+        ``alone_above`` ≤ 0.
+
+    Examples
+    --------
+    Eight spheres in a row, two per leaf: a root, two nodes below it, four leaves.
+
+    >>> tree = sphere_hierarchy(np.array([[x, 0.0, 0.0] for x in range(8)]), np.full(8, 0.1), 2)
+    >>> len(tree.lows), tree.counts.tolist(), tree.children.tolist()
+    (7, [8, 4, 4, 2, 2, 2, 2], [1, 3, 5, -1, -1, -1, -1])
+    """
+    centres, radii = _checked_spheres(centres, radii)
+    per_leaf = validate.count(per_leaf, "per_leaf", minimum=1)
+    if alone_above is not None:
+        alone_above = validate.positive(alone_above, "alone_above",
+                                        " (a multiple of the median radius)")
+    count = len(radii)
+    alone = np.zeros(count, dtype=bool)
+    if alone_above is not None and count:
+        alone = radii > alone_above * np.median(radii)
+    grouped = np.flatnonzero(~alone)
+    order = grouped
+    # Level by level: the nodes of a level are runs [start, start + size) of ``order``.
+    level_starts = [np.zeros(1 if grouped.size else 0, dtype=np.intp)]
+    level_counts = [np.full(1 if grouped.size else 0, grouped.size, dtype=np.intp)]
+    level_children = []
+    while True:
+        starts, counts = level_starts[-1], level_counts[-1]
+        split = counts > per_leaf
+        if not np.any(split):
+            level_children.append(np.full(len(starts), -1, dtype=np.intp))
+            break
+        # Each node to split is sorted along the longest side of its centres' box, then halved.
+        node_of = np.repeat(np.arange(len(starts)), counts)
+        position = _spread(starts, counts)
+        points = centres[order[position]]
+        padded = np.concatenate([points, points[-1:]])
+        # The nodes of one level are disjoint runs of ``points``: reduce each run.
+        local = np.cumsum(counts) - counts
+        edges = np.empty(2 * len(starts), dtype=np.intp)
+        edges[0::2], edges[1::2] = local, local + counts
+        lowest = np.minimum.reduceat(padded, edges, axis=0)[0::2]
+        highest = np.maximum.reduceat(padded, edges, axis=0)[0::2]
+        longest = np.argmax(highest - lowest, axis=1)
+        key = points[np.arange(len(points)), longest[node_of]]
+        resorted = np.lexsort((key, node_of))
+        order = order.copy()
+        order[position] = order[position[resorted]]
+        first_child = np.full(len(starts), -1, dtype=np.intp)
+        halves = counts[split] // 2
+        child_starts = np.empty(2 * int(split.sum()), dtype=np.intp)
+        child_counts = np.empty_like(child_starts)
+        child_starts[0::2], child_starts[1::2] = starts[split], starts[split] + halves
+        child_counts[0::2], child_counts[1::2] = halves, counts[split] - halves
+        offset = sum(len(level) for level in level_starts)
+        first_child[split] = offset + 2 * np.arange(int(split.sum()))
+        level_children.append(first_child)
+        level_starts.append(child_starts)
+        level_counts.append(child_counts)
+    # The spheres larger than alone_above: one leaf and one root each, after the tree.
+    big = np.flatnonzero(alone)
+    members = np.concatenate([order, big]).astype(np.intp)
+    tree_size = sum(len(level) for level in level_starts)
+    starts = np.concatenate(level_starts + [grouped.size + np.arange(big.size)]).astype(np.intp)
+    counts = np.concatenate(level_counts + [np.ones(big.size, dtype=np.intp)]).astype(np.intp)
+    children = np.concatenate(level_children + [np.full(big.size, -1, dtype=np.intp)]).astype(np.intp)
+    roots = np.concatenate([np.zeros(1 if grouped.size else 0, dtype=np.intp),
+                            tree_size + np.arange(big.size)]).astype(np.intp)
+    # Boxes: each leaf over its spheres, then each node as the union of its two children.
+    reach = radii * (1.0 + TOL.tangent)
+    sphere_lows = centres[members] - reach[members, None]
+    sphere_highs = centres[members] + reach[members, None]
+    nodes = len(starts)
+    lows = np.empty((nodes, 3))
+    highs = np.empty((nodes, 3))
+    leaves = np.flatnonzero(children < 0)
+    if leaves.size:
+        leaf_order = leaves[np.argsort(starts[leaves], kind="stable")]
+        # Leaves tile ``members`` without gaps, in order of their starts.
+        lows[leaf_order] = np.minimum.reduceat(sphere_lows, starts[leaf_order], axis=0)
+        highs[leaf_order] = np.maximum.reduceat(sphere_highs, starts[leaf_order], axis=0)
+    offset = 0
+    offsets = []
+    for level in level_starts:
+        offsets.append(offset)
+        offset += len(level)
+    for level in range(len(level_children) - 2, -1, -1):
+        first_child = level_children[level]
+        parents = np.flatnonzero(first_child >= 0)
+        children_of = first_child[parents]
+        nodes_here = offsets[level] + parents
+        lows[nodes_here] = np.minimum(lows[children_of], lows[children_of + 1])
+        highs[nodes_here] = np.maximum(highs[children_of], highs[children_of + 1])
+    return SphereHierarchy(lows, highs, children, members, starts, counts, roots)
+
+
+def pairs_in_hierarchy(origins: NDArray[np.float64], directions: NDArray[np.float64],
+                       tree: SphereHierarchy, scale: float = 1.0):
+    """The (ray, sphere) pairs that can meet, for rays with origins of their own, by the BVH.
+
+    As :func:`pairs_near_rays`, with the boxes of :func:`sphere_hierarchy` in place of the
+    groups' bounds: every ray starts at the roots, and at each level the (ray, box) pairs
+    whose ray passes through the box (the slab test: the ray is inside the box's three
+    slabs x_low ≤ x ≤ x_high, … at once, for some t ≥ 0) go on to the box's two children,
+    or, at a leaf, to its spheres. One NumPy pass per level of the tree, none per ray or
+    per box. The boxes are widened by far more than the rounding of the test (1e-12 of
+    the scale, as in :func:`pairs_near_rays`), a comparison that NaN makes undecided keeps
+    the pair, so no hit is dropped.
+
+    Parameters
+    ----------
+    origins, directions : (3, N) float
+        Origin and direction of every ray, one column per ray (directions of any
+        non-zero length: normalised here).
+    tree : SphereHierarchy
+    scale : float
+        The size of the coordinates involved, at least 1.
+
+    Returns
+    -------
+    rays, spheres : (M,) int
+        As :func:`candidate_pairs`: every pair the exact test would report as a hit in
+        front of the origin is among them, and no pair twice.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape or different numbers of rays, NaN or inf, a zero
+        direction and a scale below 1; TypeError when ``tree`` is no SphereHierarchy.
+
+    Examples
+    --------
+    Two rays along +x from (−5, 0, 0), one at height 0 and one at height 3, and eight
+    spheres of radius 0.4 in a row along x: the first ray is paired with every sphere,
+    the second with none.
+
+    >>> tree = sphere_hierarchy(np.array([[x, 0.0, 0.0] for x in range(8)]), np.full(8, 0.4), 2)
+    >>> rays, spheres = pairs_in_hierarchy(np.array([[-5.0, -5.0], [0.0, 3.0], [0.0, 0.0]]),
+    ...                                    np.array([[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]), tree)
+    >>> sorted(set(rays.tolist())), sorted(spheres.tolist())
+    ([0], [0, 1, 2, 3, 4, 5, 6, 7])
+    """
+    origins = _ray_columns(origins, "origins", "ray origin")
+    directions = _ray_directions(directions)
+    if origins.shape[1] != directions.shape[1]:
+        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
+                         f"{directions.shape[1]}; give one origin per direction")
+    validate.instance(tree, SphereHierarchy, "tree", "the SphereHierarchy of sphere_hierarchy()")
+    scale = _checked_scale(scale)
+    count = directions.shape[1]
+    nothing = np.empty(0, dtype=np.intp)
+    if count == 0 or len(tree.roots) == 0:
+        return nothing, nothing.copy()
+    margin = 1e-12 * scale
+    lows = (tree.lows - margin).T.copy()     # (3, B): one row per axis, for np.take
+    highs = (tree.highs + margin).T.copy()
+    with np.errstate(divide="ignore"):
+        # 1/d̂ per axis, ±inf along an axis the ray does not move along.
+        inverse = 1.0 / directions
+    rays = np.repeat(np.arange(count), len(tree.roots))
+    nodes = np.tile(tree.roots, count)
+    found_rays, found_spheres = [nothing], [nothing]
+    while rays.size:
+        t_enter = np.full(rays.size, -np.inf)
+        t_leave = np.full(rays.size, np.inf)
+        with np.errstate(invalid="ignore", over="ignore"):
+            for axis in range(3):
+                origin = np.take(origins[axis], rays)
+                step = np.take(inverse[axis], rays)
+                t_low = (np.take(lows[axis], nodes) - origin) * step
+                t_high = (np.take(highs[axis], nodes) - origin) * step
+                # A NaN (0·inf: an origin on a widened face, moving along it) passes on
+                # through minimum/maximum, and the comparisons below then keep the pair.
+                np.maximum(t_enter, np.minimum(t_low, t_high), out=t_enter)
+                np.minimum(t_leave, np.maximum(t_low, t_high), out=t_leave)
+            # The rounding of t is a few ulp of it; 1e-9 of |t| is far above that. An
+            # infinite t (a ray parallel to a slab, outside it) is exact: no slack.
+            slack = 1e-9 * (np.abs(t_enter) + np.abs(t_leave))
+            slack[~np.isfinite(slack)] = 0.0
+            missed = (t_enter > t_leave + slack) | (t_leave + slack < 0.0)
+        rays, nodes = rays[~missed], nodes[~missed]
+        first_child = tree.children[nodes]
+        leaf = first_child < 0
+        leaf_nodes = nodes[leaf]
+        sizes = tree.counts[leaf_nodes]
+        found_rays.append(np.repeat(rays[leaf], sizes))
+        found_spheres.append(tree.members[_spread(tree.starts[leaf_nodes], sizes)])
+        inner = ~leaf
+        rays = np.repeat(rays[inner], 2)
+        nodes = np.repeat(first_child[inner], 2)
+        nodes[1::2] += 1
+    return np.concatenate(found_rays), np.concatenate(found_spheres)
 
 
 #: Pairs tested at once by :func:`pairs_near_rays`: bounds its (G, n) temporaries at 8 MB.

@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from course import validate
-from course.culling import SphereClusters, candidate_pairs, cluster_spheres, pairs_near_rays
+from course.culling import SphereHierarchy, candidate_pairs, pairs_in_hierarchy, sphere_hierarchy
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import EPS, TOL
 
@@ -552,7 +552,7 @@ class _Packed(NamedTuple):
     ambient: float
     background: NDArray[np.float64]
     offset: float | None             # Scene.shadow_offset: None = per hit (_spawn_offsets)
-    clusters: SphereClusters | None  # groups of neighbouring spheres, for mirror rays
+    hierarchy: SphereHierarchy | None  # boxes inside boxes around the spheres, for mirror rays
     # Per object k (and 0 for "no hit"): the size of the numbers its intersection test
     # works with, max|h|, |k|, |l| + r for a sphere and |D|/|n| for a plane (_spawn_offsets).
     surface_sizes: NDArray[np.float64]  # (K + 1,)
@@ -590,7 +590,7 @@ def _pack(scene: Scene, many_origins: bool | str = True) -> _Packed:
                    float(scene.light.intensity), float(scene.ambient),
                    np.asarray(scene.background, dtype=float),
                    None if scene.shadow_offset is None else float(scene.shadow_offset),
-                   (cluster_spheres(centres, radii)
+                   (sphere_hierarchy(centres, radii)
                     if len(radii) >= CULL_FROM_SPHERES and (many_origins is True or (
                         many_origins == "mirrors" and bool(np.any(mirrors > 0)))) else None),
                    _surface_sizes(centres, radii, plane_normals, plane_D))
@@ -714,7 +714,7 @@ def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: boo
         if shared_origin:
             pairs = candidate_pairs(origins[:, 0], directions, packed.centres, packed.radii, scale)
         else:
-            pairs = pairs_near_rays(origins, directions, packed.clusters, scale)
+            pairs = pairs_in_hierarchy(origins, directions, packed.hierarchy, scale)
     if pairs is not None:
         _nearest_of_pairs(packed, origins, directions, t_min, pairs, best_t, best_index)
     else:

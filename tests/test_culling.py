@@ -119,6 +119,87 @@ def test_candidate_pairs_skip_spheres_behind_the_apex_and_cull_most_pairs():
     assert none.size == 0
 
 
+@pytest.mark.parametrize("per_leaf", [1, 4, 9])
+@pytest.mark.parametrize("seed", range(3))
+def test_pairs_in_hierarchy_keep_every_pair_that_meets_once(seed, per_leaf):
+    rng = np.random.default_rng(seed)
+    origins = rng.uniform(-5, 5, (3, 2000))
+    directions = _random_rays(rng, 2000, 3.0)
+    centres = rng.uniform(-6, 6, (150, 3))
+    radii = rng.uniform(0.01, 1.0, 150)
+    radii[:2] = [40.0, 25.0]   # larger than LARGE_SPHERE_RATIO median radii: roots of their own
+    tree = culling.sphere_hierarchy(centres, radii, per_leaf)
+    rays, spheres = culling.pairs_in_hierarchy(origins, directions, tree, scale=60.0)
+    pairs = list(zip(rays.tolist(), spheres.tolist()))
+    expected = _hitting_pairs(origins, directions, centres, radii)
+    assert expected
+    assert expected <= set(pairs)
+    assert len(pairs) == len(set(pairs))
+    # Culled: far fewer pairs than every ray with every sphere.
+    assert len(pairs) < 0.2 * 2000 * 150
+
+
+def test_pairs_in_hierarchy_keep_rays_along_the_axes_and_from_the_faces_of_boxes():
+    # Directions with zero components (1/d = ±inf in the slab test) and origins on the
+    # planes of box faces (0·inf = NaN) must keep every pair the exact test reports.
+    # Spheres of radius 0.75 on a grid of spacing 1: rays along the axes through
+    # half-integer points pass their centres at 0.71 and meet them.
+    grid = np.array([[x, y, z] for x in range(4) for y in range(4) for z in range(4)], dtype=float)
+    radii = np.full(len(grid), 0.75)
+    tree = culling.sphere_hierarchy(grid, radii, 2)
+    scale = 4.0
+    # The corners of the boxes as the slab test widens them (by 1e-12 of the scale).
+    corners = np.concatenate([tree.lows - 1e-12 * scale, tree.highs + 1e-12 * scale])
+    rng = np.random.default_rng(8)
+    starts = np.concatenate([corners[rng.integers(0, len(corners), 300)],
+                             rng.integers(-2, 6, (300, 3)).astype(float) + 0.5])
+    axes = np.eye(3)[rng.integers(0, 3, len(starts))] * rng.choice([-1.0, 1.0], (len(starts), 1))
+    origins, directions = starts.T.copy(), axes.T.copy()
+    rays, spheres = culling.pairs_in_hierarchy(origins, directions, tree, scale=scale)
+    expected = _hitting_pairs(origins, directions, grid, radii)
+    assert len(expected) > 100
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_hierarchy_holds_every_sphere_once_inside_nested_boxes():
+    rng = np.random.default_rng(6)
+    centres = rng.normal(size=(333, 3)) * [5.0, 1.0, 2.0]
+    radii = rng.uniform(0.05, 0.3, 333)
+    radii[7] = 30.0
+    tree = culling.sphere_hierarchy(centres, radii, 4)
+    leaves = np.flatnonzero(tree.children < 0)
+    members = np.concatenate([tree.members[tree.starts[b]:tree.starts[b] + tree.counts[b]] for b in leaves])
+    assert sorted(members.tolist()) == list(range(333))
+    assert tree.counts[leaves].max() <= 4
+    # The large sphere is a leaf and a root of its own; the tree's root holds the rest.
+    alone = [b for b in tree.roots if tree.counts[b] == 1]
+    assert len(tree.roots) == 2 and tree.members[tree.starts[alone[0]]] == 7
+    for b in range(len(tree.lows)):
+        inside = tree.members[tree.starts[b]:tree.starts[b] + tree.counts[b]]
+        assert np.all(centres[inside] - radii[inside, None] >= tree.lows[b])
+        assert np.all(centres[inside] + radii[inside, None] <= tree.highs[b])
+        child = tree.children[b]
+        if child >= 0:
+            assert tree.counts[child] + tree.counts[child + 1] == tree.counts[b]
+            assert tree.starts[child] == tree.starts[b]
+            assert tree.starts[child + 1] == tree.starts[b] + tree.counts[child]
+
+
+def test_pairs_in_hierarchy_refuse_bad_input_in_the_lecture_words():
+    tree = culling.sphere_hierarchy(np.zeros((1, 3)), np.ones(1))
+    with pytest.raises(ValueError, match="one origin per direction"):
+        culling.pairs_in_hierarchy(np.zeros((3, 2)), np.ones((3, 3)), tree)
+    with pytest.raises(ValueError, match="direction needs a non-zero length"):
+        culling.pairs_in_hierarchy(np.zeros((3, 1)), np.zeros((3, 1)), tree)
+    with pytest.raises(TypeError, match="SphereHierarchy"):
+        culling.pairs_in_hierarchy(np.zeros((3, 1)), np.ones((3, 1)), culling.cluster_spheres(np.zeros((1, 3)), np.ones(1)))
+    with pytest.raises(ValueError, match="per_leaf"):
+        culling.sphere_hierarchy(np.zeros((1, 3)), np.ones(1), 0)
+    empty = culling.sphere_hierarchy(np.empty((0, 3)), np.empty(0))
+    rays, spheres = culling.pairs_in_hierarchy(np.zeros((3, 1)), np.ones((3, 1)), empty)
+    assert rays.size == spheres.size == 0
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_pairs_near_rays_keep_every_pair_that_meets(seed):
     rng = np.random.default_rng(seed)
