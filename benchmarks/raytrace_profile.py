@@ -116,7 +116,7 @@ PASSES = [
     ("scene packing", "check_scene, the scene as arrays, the sphere hierarchy (once per render)"),
     ("primary rays: directions", "v̂ for every pixel of a tile"),
     ("primary rays: nearest hit", "the spheres and planes each ray meets first (exact tests)"),
-    ("culling: primary rays", "the pixel rectangles of the spheres (raytrace._PixelRectangles), or candidate_pairs from E"),
+    ("culling: primary rays", "the pixel rectangles of the spheres (culling.PixelRectangles), or candidate_pairs from E"),
     ("shading", "hit points, normals, Lambert, checkerboard, spawn offsets"),
     ("shadow rays", "the test of the lit hits against the scene (exact tests)"),
     ("culling: shadow rays", "candidate_pairs from the light"),
@@ -142,7 +142,7 @@ class PassClock:
         mirror = self._kind[-1] == "mirror"
         in_shadow_test = any(frame[5] == "_blocked" for frame in self._stack)
         if name in ("candidate_pairs", "pairs_near_rays", "pairs_in_hierarchy", "_primary_pairs",
-                    "_PixelRectangles.pairs"):
+                    "PixelRectangles.pairs"):
             if mirror:
                 return "mirror rays: shading + shadow rays" if in_shadow_test else "culling: mirror rays"
             return "culling: shadow rays" if in_shadow_test else "culling: primary rays"
@@ -207,7 +207,7 @@ class PassClock:
 
     def __enter__(self):
         for name in ("_pack", "_tiles", "_nearest", "candidate_pairs", "pairs_in_hierarchy",
-                     "_primary_pairs", "_PixelRectangles.pairs", "_surface",
+                     "_primary_pairs", "PixelRectangles.pairs", "_surface",
                      "_shade", "_albedo", "_blocked", "_render_rays", "_spawn_offsets"):
             setattr(*self._owner(name), self._wrap(name))
         return self

@@ -50,11 +50,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from course import validate
-from course.tolerances import TOL
+from course.tolerances import EPS, TOL
 
 __all__ = [
     "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER",
-    "SPHERES_PER_LEAF", "SphereClusters", "SphereHierarchy",
+    "SPHERES_PER_LEAF", "PixelRectangles", "SphereClusters", "SphereHierarchy",
     "candidate_pairs", "cluster_spheres", "pairs_in_hierarchy", "pairs_near_rays", "sphere_hierarchy",
 ]
 
@@ -307,6 +307,117 @@ def _grid_pairs(apex, directions, ray_ids, axis, centres, radii, scale):
         rays = np.concatenate([rays, np.tile(ray_ids, around.size)])
         spheres = np.concatenate([spheres, np.repeat(around, count)])
     return rays, spheres
+
+
+class PixelRectangles:
+    """Which pixels' primary rays can meet which sphere: a rectangle of pixels per sphere.
+
+    The culling of :func:`candidate_pairs` for the primary rays, with the
+    image's own pixel grid as its grid of cells. Every primary ray leaves E, and the ray
+    through the pixel at (across, down) on the screen (offsets from the screen's centre,
+    along right and up) crosses the plane at distance 1 in front of E, perpendicular to
+    forward, at (u, v) = (across, down)/D_s, D_s the distance from E to the screen. So the
+    tangent bounds of a sphere (as in :func:`candidate_pairs`) in u and v give, by the same linear
+    map, the columns and rows of the pixels it can cover: no (u, v) per ray, no sorting of
+    rays into cells, and the bounds are made once per image, not once per tile. A tile of
+    rows then pairs each sphere whose rectangle reaches into it with the rays of its rows
+    there. The margin covers the rounding of the rays' directions (a few EPS of the
+    coordinates of E and the screen over D_s), so no pair the exact test would report as
+    a hit in front of E is dropped; a sphere that reaches the plane through E parallel to
+    the screen is paired with every ray.
+
+    Parameters
+    ----------
+    centres : (S, 3) float
+    radii : (S,) float
+        r > 0 of every sphere.
+    frame : course.raytrace.ScreenFrame
+        The camera E and its screen rectangle (centre, right, up, forward, width, height).
+    width, height : int
+        The image size in pixels.
+    within : (float, float)
+        Where in its pixel each ray passes, as fractions from the pixel's left and top
+        edges ((0.5, 0.5): the centre), as in ``raytrace.subpixel_positions``.
+    scale : float
+        The size of the coordinates involved, at least 1, for the rounding margin.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a radius r ≤ 0, an image size that is no
+        whole number of pixels ≥ 1, ``within`` outside [0, 1] and a scale below 1.
+    """
+
+    def __init__(self, centres: NDArray[np.float64], radii: NDArray[np.float64], frame,
+                 width: int, height: int, within: tuple[float, float] = (0.5, 0.5),
+                 scale: float = 1.0):
+        centres, radii = _checked_spheres(centres, radii)
+        width, height = validate.image_size(width, height)
+        scale = _checked_scale(scale)
+        within = tuple(validate.fraction(part, "within") for part in within)
+        self.width = width
+        towards_centre = frame.centre - frame.E
+        D_s = float(np.sqrt(towards_centre @ towards_centre))
+        offsets = centres - frame.E
+        side_u = offsets @ frame.right
+        side_v = offsets @ frame.up
+        ahead = offsets @ frame.forward
+        with np.errstate(over="ignore", invalid="ignore"):
+            # As in _grid_pairs: R covers the tangent band of the exact test and
+            # the rounding of the rays; a sphere beyond ~1e154 is paired with every ray.
+            distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
+            R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
+            everywhere = ~(ahead > R) | ~np.isfinite(R)
+            behind = ahead < -R
+        self.everywhere = np.flatnonzero(everywhere & ~behind)
+        bounded = np.flatnonzero(~everywhere)
+        u_from, u_to = _tangent_bounds(side_u[bounded], ahead[bounded], R[bounded])
+        v_from, v_to = _tangent_bounds(side_v[bounded], ahead[bounded], R[bounded])
+        # The rays' (u, v) err by the rounding of their directions, E + the screen's centre
+        # + across·right + down·up, a few EPS of those coordinates over D_s, and of the
+        # bounds by ~1e-16 relative: 1e-9 and 16 EPS are far above both, far below a pixel.
+        u_most = frame.width / (2.0 * D_s)
+        v_most = frame.height / (2.0 * D_s)
+        size = (float(np.max(np.abs(frame.E))) + float(np.max(np.abs(frame.centre))) + D_s
+                + frame.width + frame.height)
+        margin = (1e-9 + 16.0 * EPS * size / D_s) * (1.0 + u_most + v_most)
+        margin_u = margin + 1e-9 * (np.abs(u_from) + np.abs(u_to))
+        margin_v = margin + 1e-9 * (np.abs(v_from) + np.abs(v_to))
+        # Pixel column j has across = ((j + within[0])/width − 0.5)·screen width; row i
+        # has down = (0.5 − (i + within[1])/height)·screen height. Solved for j and i,
+        # widened by a thousandth of a pixel for the rounding of this division.
+        to_column = D_s / frame.width * width
+        to_row = D_s / frame.height * height
+        first_column = np.ceil((u_from - margin_u) * to_column + 0.5 * width - within[0] - 1e-3)
+        last_column = np.floor((u_to + margin_u) * to_column + 0.5 * width - within[0] + 1e-3)
+        first_row = np.ceil(0.5 * height - (v_to + margin_v) * to_row - within[1] - 1e-3)
+        last_row = np.floor(0.5 * height - (v_from - margin_v) * to_row - within[1] + 1e-3)
+        with np.errstate(invalid="ignore"):
+            seen = ((last_column >= 0) & (first_column <= width - 1)
+                    & (last_row >= 0) & (first_row <= height - 1))
+        self.spheres = bounded[seen]
+        self.first_column = np.clip(first_column[seen], 0, width - 1).astype(np.intp)
+        self.widths = np.clip(last_column[seen], 0, width - 1).astype(np.intp) - self.first_column + 1
+        self.first_row = np.clip(first_row[seen], 0, height - 1).astype(np.intp)
+        self.last_row = np.clip(last_row[seen], 0, height - 1).astype(np.intp)
+
+    def pairs(self, rows: slice):
+        """The (ray, sphere) pairs of the tile of image rows ``rows``; rays numbered in the tile."""
+        top, bottom = rows.start, rows.stop - 1
+        first = np.maximum(self.first_row, top)
+        last = np.minimum(self.last_row, bottom)
+        inside = np.flatnonzero(first <= last)
+        heights = last[inside] - first[inside] + 1
+        owner = np.repeat(inside, heights)
+        row = first[owner] + _spread(np.zeros(len(inside), dtype=np.intp), heights)
+        widths = self.widths[owner]
+        rays = _spread((row - top) * self.width + self.first_column[owner], widths)
+        spheres = np.repeat(self.spheres[owner], widths)
+        if self.everywhere.size:
+            count = (bottom - top + 1) * self.width
+            rays = np.concatenate([rays, np.tile(np.arange(count), self.everywhere.size)])
+            spheres = np.concatenate([spheres, np.repeat(self.everywhere, count)])
+        return rays, spheres
 
 
 class SphereClusters(NamedTuple):

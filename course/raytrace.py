@@ -38,7 +38,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from course import validate
-from course.culling import SphereHierarchy, candidate_pairs, pairs_in_hierarchy, sphere_hierarchy
+from course.culling import (PixelRectangles, SphereHierarchy, candidate_pairs, pairs_in_hierarchy,
+                            sphere_hierarchy)
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import EPS, TOL
 
@@ -702,7 +703,7 @@ def _scale(*arrays) -> float:
 def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: bool = True,
              pairs=None):
     """(t, index) of the nearest hit of each ray; ``pairs`` = culled (ray, sphere) pairs
-    made by the caller (the primary rays of a tile, _PixelRectangles), or None."""
+    made by the caller (the primary rays of a tile, culling.PixelRectangles), or None."""
     count = directions.shape[1]
     best_t = np.full(count, np.inf)
     best_index = np.full(count, -1, dtype=np.intp)
@@ -996,102 +997,12 @@ def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int,
         yield rows, directions
 
 
-class _PixelRectangles:
-    """Which pixels' primary rays can meet which sphere: a rectangle of pixels per sphere.
-
-    The culling of :func:`course.culling.candidate_pairs` for the primary rays, with the
-    image's own pixel grid as its grid of cells. Every primary ray leaves E, and the ray
-    through the pixel at (across, down) on the screen (offsets from the screen's centre,
-    along right and up) crosses the plane at distance 1 in front of E, perpendicular to
-    forward, at (u, v) = (across, down)/D_s, D_s the distance from E to the screen. So the
-    tangent bounds of a sphere (culling._tangent_bounds) in u and v give, by the same linear
-    map, the columns and rows of the pixels it can cover: no (u, v) per ray, no sorting of
-    rays into cells, and the bounds are made once per image, not once per tile. A tile of
-    rows then pairs each sphere whose rectangle reaches into it with the rays of its rows
-    there. The margin covers the rounding of the rays' directions (a few EPS of the
-    coordinates of E and the screen over D_s), so no pair the exact test would report as
-    a hit in front of E is dropped; a sphere that reaches the plane through E parallel to
-    the screen is paired with every ray.
-    """
-
-    def __init__(self, packed: _Packed, frame: ScreenFrame, width: int, height: int,
-                 within: tuple[float, float]):
-        from course.culling import _tangent_bounds
-
-        self.width = width
-        centres, radii = packed.centres, packed.radii
-        towards_centre = frame.centre - frame.E
-        D_s = float(np.sqrt(towards_centre @ towards_centre))
-        scale = _scale(frame.E.reshape(3, 1), centres)
-        offsets = centres - frame.E
-        side_u = offsets @ frame.right
-        side_v = offsets @ frame.up
-        ahead = offsets @ frame.forward
-        with np.errstate(over="ignore", invalid="ignore"):
-            # As in culling._grid_pairs: R covers the tangent band of the exact test and
-            # the rounding of the rays; a sphere beyond ~1e154 is paired with every ray.
-            distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
-            R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
-            everywhere = ~(ahead > R) | ~np.isfinite(R)
-            behind = ahead < -R
-        self.everywhere = np.flatnonzero(everywhere & ~behind)
-        bounded = np.flatnonzero(~everywhere)
-        u_from, u_to = _tangent_bounds(side_u[bounded], ahead[bounded], R[bounded])
-        v_from, v_to = _tangent_bounds(side_v[bounded], ahead[bounded], R[bounded])
-        # The rays' (u, v) err by the rounding of their directions, E + the screen's centre
-        # + across·right + down·up, a few EPS of those coordinates over D_s, and of the
-        # bounds by ~1e-16 relative: 1e-9 and 16 EPS are far above both, far below a pixel.
-        u_most = frame.width / (2.0 * D_s)
-        v_most = frame.height / (2.0 * D_s)
-        size = (float(np.max(np.abs(frame.E))) + float(np.max(np.abs(frame.centre))) + D_s
-                + frame.width + frame.height)
-        margin = (1e-9 + 16.0 * EPS * size / D_s) * (1.0 + u_most + v_most)
-        margin_u = margin + 1e-9 * (np.abs(u_from) + np.abs(u_to))
-        margin_v = margin + 1e-9 * (np.abs(v_from) + np.abs(v_to))
-        # Pixel column j has across = ((j + within[0])/width − 0.5)·screen width; row i
-        # has down = (0.5 − (i + within[1])/height)·screen height. Solved for j and i,
-        # widened by a thousandth of a pixel for the rounding of this division.
-        to_column = D_s / frame.width * width
-        to_row = D_s / frame.height * height
-        first_column = np.ceil((u_from - margin_u) * to_column + 0.5 * width - within[0] - 1e-3)
-        last_column = np.floor((u_to + margin_u) * to_column + 0.5 * width - within[0] + 1e-3)
-        first_row = np.ceil(0.5 * height - (v_to + margin_v) * to_row - within[1] - 1e-3)
-        last_row = np.floor(0.5 * height - (v_from - margin_v) * to_row - within[1] + 1e-3)
-        with np.errstate(invalid="ignore"):
-            seen = ((last_column >= 0) & (first_column <= width - 1)
-                    & (last_row >= 0) & (first_row <= height - 1))
-        self.spheres = bounded[seen]
-        self.first_column = np.clip(first_column[seen], 0, width - 1).astype(np.intp)
-        self.widths = np.clip(last_column[seen], 0, width - 1).astype(np.intp) - self.first_column + 1
-        self.first_row = np.clip(first_row[seen], 0, height - 1).astype(np.intp)
-        self.last_row = np.clip(last_row[seen], 0, height - 1).astype(np.intp)
-
-    def pairs(self, rows: slice):
-        """The (ray, sphere) pairs of the tile of image rows ``rows``; rays numbered in the tile."""
-        from course.culling import _spread
-
-        top, bottom = rows.start, rows.stop - 1
-        first = np.maximum(self.first_row, top)
-        last = np.minimum(self.last_row, bottom)
-        inside = np.flatnonzero(first <= last)
-        heights = last[inside] - first[inside] + 1
-        owner = np.repeat(inside, heights)
-        row = first[owner] + _spread(np.zeros(len(inside), dtype=np.intp), heights)
-        widths = self.widths[owner]
-        rays = _spread((row - top) * self.width + self.first_column[owner], widths)
-        spheres = np.repeat(self.spheres[owner], widths)
-        if self.everywhere.size:
-            count = (bottom - top + 1) * self.width
-            rays = np.concatenate([rays, np.tile(np.arange(count), self.everywhere.size)])
-            spheres = np.concatenate([spheres, np.repeat(self.everywhere, count)])
-        return rays, spheres
-
-
 def _primary_pairs(packed: _Packed, frame: ScreenFrame, width: int, height: int,
                    within: tuple[float, float] = (0.5, 0.5), accelerate: bool = True):
-    """The _PixelRectangles of the primary rays, or None where they are not used."""
+    """The PixelRectangles of the primary rays, or None where they are not used."""
     if accelerate and len(packed.radii) >= CULL_FROM_SPHERES:
-        return _PixelRectangles(packed, frame, width, height, within)
+        return PixelRectangles(packed.centres, packed.radii, frame, width, height, within,
+                               _scale(frame.E.reshape(3, 1), packed.centres))
     return None
 
 

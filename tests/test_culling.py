@@ -244,14 +244,23 @@ def test_a_sphere_beyond_the_range_of_squares_is_never_culled_away():
 
 
 # --------------------------------------------------------------------------------------
-# The primary rays' pixel rectangles (raytrace._PixelRectangles)
+# The primary rays' pixel rectangles (culling.PixelRectangles)
 # --------------------------------------------------------------------------------------
 
 
 def _primary_directions(scene, width, height, within):
+    """The screen frame and the (3, N) unit directions through every pixel, row after row."""
     frame = rt.screen_frame(scene.camera, width, height)
-    rows = [directions for _, directions in rt._tiles(frame, width, height, width * height, within)]
-    return frame, np.concatenate(rows, axis=1)
+    across = ((np.arange(width) + within[0]) / width - 0.5) * frame.width
+    down = (0.5 - (np.arange(height) + within[1]) / height) * frame.height
+    directions = np.stack([(frame.centre[axis] - frame.E[axis] + frame.right[axis] * across[None, :]
+                            + frame.up[axis] * down[:, None]).ravel() for axis in range(3)])
+    return frame, directions / np.sqrt(np.einsum("ij,ij->j", directions, directions))
+
+
+def _sphere_arrays(scene):
+    return (np.array([s.centre for s in scene.spheres], dtype=float),
+            np.array([s.r for s in scene.spheres], dtype=float))
 
 
 @pytest.mark.parametrize("within", [(0.5, 0.5), (0.25, 0.75)], ids=["centre", "subpixel"])
@@ -272,10 +281,11 @@ def test_pixel_rectangles_keep_every_pair_that_meets(seed, shift, size, within):
                      spheres=[rt.Sphere(moved(s.centre), s.r * size) for s in scene.spheres])
     width, height = 72, 40
     frame, directions = _primary_directions(scene, width, height, within)
-    packed = rt._pack(scene, many_origins=False)
-    rectangles = rt._PixelRectangles(packed, frame, width, height, within)
+    centres, radii = _sphere_arrays(scene)
+    scale = max(1.0, float(np.max(np.abs(frame.E))), float(np.max(np.abs(centres))))
+    rectangles = culling.PixelRectangles(centres, radii, frame, width, height, within, scale)
     rays, spheres = rectangles.pairs(slice(0, height))
-    expected = _hitting_pairs(frame.E[:, None], directions, packed.centres, packed.radii)
+    expected = _hitting_pairs(frame.E[:, None], directions, centres, radii)
     assert expected, "the scene should have hits"
     assert expected <= set(zip(rays.tolist(), spheres.tolist()))
     # And by tiles of a few rows, the same pairs.
@@ -298,10 +308,23 @@ def test_pixel_rectangles_keep_rays_that_graze_small_far_spheres():
     sideways = rng.normal(size=(3, 40))
     sideways -= np.sum(sideways * directions[:, picked], axis=0) * directions[:, picked]
     sideways *= radii / np.linalg.norm(sideways, axis=0)
-    centres = frame.E[:, None] + distances * directions[:, picked] + sideways
-    spheres = [rt.Sphere(tuple(c), float(r)) for c, r in zip(centres.T, radii)]
+    placed = frame.E[:, None] + distances * directions[:, picked] + sideways
+    spheres = [rt.Sphere(tuple(c), float(r)) for c, r in zip(placed.T, radii)]
     scene = rt.Scene(camera=scene.camera, light=scene.light, spheres=spheres)
-    packed = rt._pack(scene, many_origins=False)
-    rays, found = rt._PixelRectangles(packed, frame, width, height, (0.5, 0.5)).pairs(slice(0, height))
-    expected = _hitting_pairs(frame.E[:, None], directions, packed.centres, packed.radii)
+    centres, radii = _sphere_arrays(scene)
+    scale = max(1.0, float(np.max(np.abs(frame.E))), float(np.max(np.abs(centres))))
+    rays, found = culling.PixelRectangles(centres, radii, frame, width, height, (0.5, 0.5),
+                                          scale).pairs(slice(0, height))
+    expected = _hitting_pairs(frame.E[:, None], directions, centres, radii)
     assert expected <= set(zip(rays.tolist(), found.tolist()))
+
+
+def test_pixel_rectangles_refuse_bad_input_in_the_lecture_words():
+    frame = rt.screen_frame(rt.lecture_scene().camera, 16, 9)
+    one = (np.zeros((1, 3)), np.ones(1))
+    with pytest.raises(ValueError, match="within must be between 0 and 1"):
+        culling.PixelRectangles(*one, frame, 16, 9, (0.5, 1.5))
+    with pytest.raises(ValueError, match="whole number of pixels"):
+        culling.PixelRectangles(*one, frame, 0, 9)
+    with pytest.raises(ValueError, match="radius r > 0"):
+        culling.PixelRectangles(np.zeros((1, 3)), np.zeros(1), frame, 16, 9)
