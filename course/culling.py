@@ -401,8 +401,12 @@ class PixelRectangles:
         self.first_row = np.clip(first_row[seen], 0, height - 1).astype(np.intp)
         self.last_row = np.clip(last_row[seen], 0, height - 1).astype(np.intp)
 
-    def pairs(self, rows: slice):
-        """The (ray, sphere) pairs of the tile of image rows ``rows``; rays numbered in the tile."""
+    def pairs(self, rows: slice, everywhere: bool = True):
+        """The (ray, sphere) pairs of the tile of image rows ``rows``; rays numbered in the tile.
+
+        ``everywhere=False`` leaves out the spheres paired with every ray (``self.everywhere``),
+        for a caller that tests those against all the rays at once.
+        """
         top, bottom = rows.start, rows.stop - 1
         first = np.maximum(self.first_row, top)
         last = np.minimum(self.last_row, bottom)
@@ -413,7 +417,7 @@ class PixelRectangles:
         widths = self.widths[owner]
         rays = _spread((row - top) * self.width + self.first_column[owner], widths)
         spheres = np.repeat(self.spheres[owner], widths)
-        if self.everywhere.size:
+        if everywhere and self.everywhere.size:
             count = (bottom - top + 1) * self.width
             rays = np.concatenate([rays, np.tile(np.arange(count), self.everywhere.size)])
             spheres = np.concatenate([spheres, np.repeat(self.everywhere, count)])

@@ -701,9 +701,10 @@ def _scale(*arrays) -> float:
 
 
 def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: bool = True,
-             pairs=None):
+             pairs=None, every_ray=()):
     """(t, index) of the nearest hit of each ray; ``pairs`` = culled (ray, sphere) pairs
-    made by the caller (the primary rays of a tile, culling.PixelRectangles), or None."""
+    made by the caller (the primary rays of a tile, culling.PixelRectangles), or None;
+    ``every_ray``: spheres to test against every ray besides the pairs, one at a time."""
     count = directions.shape[1]
     best_t = np.full(count, np.inf)
     best_index = np.full(count, -1, dtype=np.intp)
@@ -718,6 +719,14 @@ def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: boo
             pairs = pairs_in_hierarchy(origins, directions, packed.hierarchy, scale)
     if pairs is not None:
         _nearest_of_pairs(packed, origins, directions, t_min, pairs, best_t, best_index)
+        # A sphere around or beside E (the RTIOW ground) would be paired with every ray:
+        # one pass over the rays' contiguous arrays costs less than a gather per pair.
+        # Its index decides a tie, as in the loop over spheres in order.
+        for k in every_ray:
+            t = _sphere_entry(origins, directions, packed.centres[k], packed.radii[k], t_min)
+            closer = (t < best_t) | ((t == best_t) & (k < best_index))
+            best_t[closer] = t[closer]
+            best_index[closer] = k
     else:
         for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
             rows = (_cone_candidates(origins[:, 0], directions, centre, r)
@@ -942,11 +951,12 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset,
 
 
 def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool,
-                 offset: float | None, accelerate: bool = True, pairs=None):
+                 offset: float | None, accelerate: bool = True, pairs=None, every_ray=()):
     """The colour seen along each ray, shape (3, n); offset None = ε per hit (SPAWN_OFFSET_ULPS).
 
-    ``pairs``: the culled (ray, sphere) pairs of these rays, or None (see _nearest)."""
-    t, index = _nearest(packed, origins, directions, 0.0, accelerate, pairs)
+    ``pairs``, ``every_ray``: the culled (ray, sphere) pairs of these rays and the spheres
+    to test against all of them, or None and () (see _nearest)."""
+    t, index = _nearest(packed, origins, directions, 0.0, accelerate, pairs, every_ray)
     t_hit = np.where(index >= 0, t, 0.0)
     points, normals = _surface(packed, origins, directions, t_hit, index)
     step = _spawn_offsets(packed, origins, t_hit, index) if offset is None else offset
@@ -1085,8 +1095,9 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
     rectangles = _primary_pairs(packed, frame, width, height, accelerate=accelerate)
 
     def work(rows, directions):
-        pairs = None if rectangles is None else rectangles.pairs(rows)
-        t, index = _nearest(packed, origin, directions, 0.0, accelerate, pairs)
+        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
+        every_ray = () if rectangles is None else rectangles.everywhere
+        t, index = _nearest(packed, origin, directions, 0.0, accelerate, pairs, every_ray)
         _, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
         t_image[rows] = t.reshape(-1, width)
         index_image[rows] = index.reshape(-1, width)
@@ -1159,8 +1170,10 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     rectangles = None
 
     def work(rows, directions):
-        pairs = None if rectangles is None else rectangles.pairs(rows)
-        colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate, pairs)
+        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
+        every_ray = () if rectangles is None else rectangles.everywhere
+        colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate, pairs,
+                              every_ray)
         image[rows] = colour.T.reshape(-1, width, 3)
 
     for within in positions:

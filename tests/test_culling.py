@@ -328,3 +328,19 @@ def test_pixel_rectangles_refuse_bad_input_in_the_lecture_words():
         culling.PixelRectangles(*one, frame, 0, 9)
     with pytest.raises(ValueError, match="radius r > 0"):
         culling.PixelRectangles(np.zeros((1, 3)), np.zeros(1), frame, 16, 9)
+
+
+def test_spheres_around_the_camera_are_tested_against_every_ray_and_keep_the_first_of_a_tie():
+    # Two copies of a large sphere that holds the camera (paired with every ray, tested
+    # sphere by sphere) and a copy of a small one (in its pixel rectangle): of equal t the
+    # brute force reports the sphere that comes first, and so must the culled trace.
+    scene = rt.many_spheres_scene(12, seed=4)
+    E = scene.camera.E
+    around = rt.Sphere(centre=(E[0] + 0.5, E[1], E[2] - 1.0), r=3.0)
+    small = scene.spheres[2]
+    scene.spheres[5:5] = [around]
+    scene.spheres += [rt.Sphere(centre=small.centre, r=small.r), around]
+    culled, brute = rt.trace(scene, 64, 36), rt.trace(scene, 64, 36, accelerate=False)
+    assert _same_hits(culled, brute)
+    assert 5 in culled.index and len(scene.spheres) - 1 not in culled.index
+    assert np.array_equal(rt.render(scene, 48, 27), rt.render(scene, 48, 27, accelerate=False))
