@@ -35,6 +35,8 @@ ray that the exact test would report as grazing is never dropped.
 This is a two-level spatial index, flat and vectorised (one NumPy pass per step,
 no loop over spheres or rays): the same broad phase / narrow phase split that a
 bounding-volume hierarchy (BVH) makes, specialised to rays that share an apex.
+Rays that do not share one (mirror rays) walk a BVH itself, :func:`sphere_hierarchy`
+and :func:`pairs_in_hierarchy`, one NumPy pass per level of the tree.
 
 Used by :mod:`course.raytrace` (notebook 07, "Many spheres").
 """
@@ -48,11 +50,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from course import validate
-from course.tolerances import TOL
+from course.tolerances import EPS, TOL
 
 __all__ = [
-    "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER", "SphereClusters",
-    "candidate_pairs", "cluster_spheres", "pairs_near_rays",
+    "LARGE_SPHERE_RATIO", "MAX_ANGLE_FROM_AXIS", "RAYS_PER_CELL", "SPHERES_PER_CLUSTER",
+    "SPHERES_PER_LEAF", "PixelRectangles", "SphereClusters", "SphereHierarchy",
+    "candidate_pairs", "cluster_spheres", "pairs_in_hierarchy", "pairs_near_rays", "sphere_hierarchy",
 ]
 
 #: The widest angle between a ray and its bundle's axis that the screen of the apex
@@ -60,8 +63,13 @@ __all__ = [
 MAX_ANGLE_FROM_AXIS = math.radians(60.0)
 
 #: Rays per cell of the grid, on average. Fewer cells cost less to fill; smaller cells
-#: pair a small sphere with fewer rays it misses. 16–64 measure alike.
-RAYS_PER_CELL = 32
+#: pair a small sphere with fewer rays it misses. A pair the sphere misses costs a whole
+#: exact test, a cell of the rectangle only a few index operations, so cells as fine as
+#: the rays pay: counted over one 1920×1080 render (shadows and one bounce) of 10,000
+#: random spheres, 32 rays per cell gave 12.1 M pairs (in the shadow rays of a few hundred
+#: mirror hits, cells of 32 rays paired each with thousands of spheres), 8 gave 4.6 M,
+#: 1 gave 0.71 M, and the index work fell with them (13.4 M entries to 2.2 M).
+RAYS_PER_CELL = 1
 
 #: At most this many cells, so that a cell number fits in 16 bits (NumPy then sorts
 #: the rays by cell with a radix sort).
@@ -301,6 +309,121 @@ def _grid_pairs(apex, directions, ray_ids, axis, centres, radii, scale):
     return rays, spheres
 
 
+class PixelRectangles:
+    """Which pixels' primary rays can meet which sphere: a rectangle of pixels per sphere.
+
+    The culling of :func:`candidate_pairs` for the primary rays, with the
+    image's own pixel grid as its grid of cells. Every primary ray leaves E, and the ray
+    through the pixel at (across, down) on the screen (offsets from the screen's centre,
+    along right and up) crosses the plane at distance 1 in front of E, perpendicular to
+    forward, at (u, v) = (across, down)/D_s, D_s the distance from E to the screen. So the
+    tangent bounds of a sphere (as in :func:`candidate_pairs`) in u and v give, by the same linear
+    map, the columns and rows of the pixels it can cover: no (u, v) per ray, no sorting of
+    rays into cells, and the bounds are made once per image, not once per tile. A tile of
+    rows then pairs each sphere whose rectangle reaches into it with the rays of its rows
+    there. The margin covers the rounding of the rays' directions (a few EPS of the
+    coordinates of E and the screen over D_s), so no pair the exact test would report as
+    a hit in front of E is dropped; a sphere that reaches the plane through E parallel to
+    the screen is paired with every ray.
+
+    Parameters
+    ----------
+    centres : (S, 3) float
+    radii : (S,) float
+        r > 0 of every sphere.
+    frame : course.raytrace.ScreenFrame
+        The camera E and its screen rectangle (centre, right, up, forward, width, height).
+    width, height : int
+        The image size in pixels.
+    within : (float, float)
+        Where in its pixel each ray passes, as fractions from the pixel's left and top
+        edges ((0.5, 0.5): the centre), as in ``raytrace.subpixel_positions``.
+    scale : float
+        The size of the coordinates involved, at least 1, for the rounding margin.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a radius r ≤ 0, an image size that is no
+        whole number of pixels ≥ 1, ``within`` outside [0, 1] and a scale below 1.
+    """
+
+    def __init__(self, centres: NDArray[np.float64], radii: NDArray[np.float64], frame,
+                 width: int, height: int, within: tuple[float, float] = (0.5, 0.5),
+                 scale: float = 1.0):
+        centres, radii = _checked_spheres(centres, radii)
+        width, height = validate.image_size(width, height)
+        scale = _checked_scale(scale)
+        within = tuple(validate.fraction(part, "within") for part in within)
+        self.width = width
+        towards_centre = frame.centre - frame.E
+        D_s = float(np.sqrt(towards_centre @ towards_centre))
+        offsets = centres - frame.E
+        side_u = offsets @ frame.right
+        side_v = offsets @ frame.up
+        ahead = offsets @ frame.forward
+        with np.errstate(over="ignore", invalid="ignore"):
+            # As in _grid_pairs: R covers the tangent band of the exact test and
+            # the rounding of the rays; a sphere beyond ~1e154 is paired with every ray.
+            distance = np.sqrt(np.einsum("ij,ij->i", offsets, offsets))
+            R = radii * (1.0 + TOL.tangent) + 8.0 * TOL.rounding * (distance + scale)
+            everywhere = ~(ahead > R) | ~np.isfinite(R)
+            behind = ahead < -R
+        self.everywhere = np.flatnonzero(everywhere & ~behind)
+        bounded = np.flatnonzero(~everywhere)
+        u_from, u_to = _tangent_bounds(side_u[bounded], ahead[bounded], R[bounded])
+        v_from, v_to = _tangent_bounds(side_v[bounded], ahead[bounded], R[bounded])
+        # The rays' (u, v) err by the rounding of their directions, E + the screen's centre
+        # + across·right + down·up, a few EPS of those coordinates over D_s, and of the
+        # bounds by ~1e-16 relative: 1e-9 and 16 EPS are far above both, far below a pixel.
+        u_most = frame.width / (2.0 * D_s)
+        v_most = frame.height / (2.0 * D_s)
+        size = (float(np.max(np.abs(frame.E))) + float(np.max(np.abs(frame.centre))) + D_s
+                + frame.width + frame.height)
+        margin = (1e-9 + 16.0 * EPS * size / D_s) * (1.0 + u_most + v_most)
+        margin_u = margin + 1e-9 * (np.abs(u_from) + np.abs(u_to))
+        margin_v = margin + 1e-9 * (np.abs(v_from) + np.abs(v_to))
+        # Pixel column j has across = ((j + within[0])/width − 0.5)·screen width; row i
+        # has down = (0.5 − (i + within[1])/height)·screen height. Solved for j and i,
+        # widened by a thousandth of a pixel for the rounding of this division.
+        to_column = D_s / frame.width * width
+        to_row = D_s / frame.height * height
+        first_column = np.ceil((u_from - margin_u) * to_column + 0.5 * width - within[0] - 1e-3)
+        last_column = np.floor((u_to + margin_u) * to_column + 0.5 * width - within[0] + 1e-3)
+        first_row = np.ceil(0.5 * height - (v_to + margin_v) * to_row - within[1] - 1e-3)
+        last_row = np.floor(0.5 * height - (v_from - margin_v) * to_row - within[1] + 1e-3)
+        with np.errstate(invalid="ignore"):
+            seen = ((last_column >= 0) & (first_column <= width - 1)
+                    & (last_row >= 0) & (first_row <= height - 1))
+        self.spheres = bounded[seen]
+        self.first_column = np.clip(first_column[seen], 0, width - 1).astype(np.intp)
+        self.widths = np.clip(last_column[seen], 0, width - 1).astype(np.intp) - self.first_column + 1
+        self.first_row = np.clip(first_row[seen], 0, height - 1).astype(np.intp)
+        self.last_row = np.clip(last_row[seen], 0, height - 1).astype(np.intp)
+
+    def pairs(self, rows: slice, everywhere: bool = True):
+        """The (ray, sphere) pairs of the tile of image rows ``rows``; rays numbered in the tile.
+
+        ``everywhere=False`` leaves out the spheres paired with every ray (``self.everywhere``),
+        for a caller that tests those against all the rays at once.
+        """
+        top, bottom = rows.start, rows.stop - 1
+        first = np.maximum(self.first_row, top)
+        last = np.minimum(self.last_row, bottom)
+        inside = np.flatnonzero(first <= last)
+        heights = last[inside] - first[inside] + 1
+        owner = np.repeat(inside, heights)
+        row = first[owner] + _spread(np.zeros(len(inside), dtype=np.intp), heights)
+        widths = self.widths[owner]
+        rays = _spread((row - top) * self.width + self.first_column[owner], widths)
+        spheres = np.repeat(self.spheres[owner], widths)
+        if everywhere and self.everywhere.size:
+            count = (bottom - top + 1) * self.width
+            rays = np.concatenate([rays, np.tile(np.arange(count), self.everywhere.size)])
+            spheres = np.concatenate([spheres, np.repeat(self.everywhere, count)])
+        return rays, spheres
+
+
 class SphereClusters(NamedTuple):
     """Spheres in groups of neighbours, each group inside one bounding sphere.
 
@@ -390,6 +513,266 @@ def cluster_spheres(centres: NDArray[np.float64], radii: NDArray[np.float64],
     counts = np.array([len(g) for g in done], dtype=np.intp)
     members = np.concatenate(done) if done else np.empty(0, dtype=np.intp)
     return SphereClusters(bound_centres, bound_radii, members, np.cumsum(counts) - counts, counts)
+
+
+class SphereHierarchy(NamedTuple):
+    """A bounding-volume hierarchy (BVH) over spheres: boxes inside boxes, spheres in the leaves.
+
+    Every node is an axis-aligned box that holds its spheres; a node that is not a leaf
+    has two children, whose boxes lie inside its own. A ray that misses a node's box
+    misses every sphere below it, so a ray meets only the few leaves along its path:
+    about log₂ S boxes and a few spheres per leaf, where the groups of
+    :class:`SphereClusters` cost every group's bound and all spheres of the groups met.
+
+    Attributes
+    ----------
+    lows, highs : (B, 3) float
+        The corners of each node's box: every sphere of the node, widened by the tangent
+        band (r·(1 + TOL.tangent)), lies inside.
+    children : (B,) int
+        The first of the node's two children (the second is the next node), −1 for a leaf.
+    members : (S,) int
+        The sphere numbers, so ordered that every node's spheres are one run of them.
+    starts, counts : (B,) int
+        Node b holds ``members[starts[b]:starts[b] + counts[b]]``.
+    roots : (R,) int
+        The nodes no other node holds: the top of the tree, and each sphere larger than
+        ``alone_above`` median radii, a leaf of its own.
+    """
+
+    lows: NDArray[np.float64]
+    highs: NDArray[np.float64]
+    children: NDArray[np.intp]
+    members: NDArray[np.intp]
+    starts: NDArray[np.intp]
+    counts: NDArray[np.intp]
+    roots: NDArray[np.intp]
+
+
+#: Spheres per leaf of :func:`sphere_hierarchy`, at most. A box test costs about what a
+#: sphere test costs, so a leaf of a few spheres saves two levels of boxes for a few
+#: extra sphere tests. Measured (render at 960×540, interleaved): 1, 2 and 4 alike on the
+#: RTIOW cover and on 10,000 random spheres; 8 took 1.4× as long on the RTIOW cover.
+SPHERES_PER_LEAF = 4
+
+
+def sphere_hierarchy(centres: NDArray[np.float64], radii: NDArray[np.float64],
+                     per_leaf: int = SPHERES_PER_LEAF,
+                     alone_above: float | None = LARGE_SPHERE_RATIO) -> SphereHierarchy:
+    """A bounding-volume hierarchy over the spheres, built by halving along the longest side.
+
+    As :func:`cluster_spheres`, but the halving goes on down to leaves of ``per_leaf``
+    spheres, and every level is kept, with a box per node. It is built level by level with
+    NumPy (one sort per level, not a Python loop over nodes). A sphere of radius above
+    ``alone_above`` times the median radius is a leaf and a root of its own (a ground
+    sphere of radius 1000 in a box with small spheres would make that box, and every box
+    above it, 2000 across); None puts every sphere in the tree.
+
+    Parameters
+    ----------
+    centres : (S, 3) float
+    radii : (S,) float
+        r > 0 of every sphere.
+    per_leaf : int
+        At most this many spheres per leaf, ≥ 1.
+    alone_above : float or None
+        A sphere larger than this many median radii is a root of its own (> 0), or None.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape, NaN or inf, a radius r ≤ 0, ``per_leaf`` < 1 and
+        ``alone_above`` ≤ 0.
+
+    Examples
+    --------
+    Eight spheres in a row, two per leaf: a root, two nodes below it, four leaves.
+
+    >>> tree = sphere_hierarchy(np.array([[x, 0.0, 0.0] for x in range(8)]), np.full(8, 0.1), 2)
+    >>> len(tree.lows), tree.counts.tolist(), tree.children.tolist()
+    (7, [8, 4, 4, 2, 2, 2, 2], [1, 3, 5, -1, -1, -1, -1])
+    """
+    centres, radii = _checked_spheres(centres, radii)
+    per_leaf = validate.count(per_leaf, "per_leaf", minimum=1)
+    if alone_above is not None:
+        alone_above = validate.positive(alone_above, "alone_above",
+                                        " (a multiple of the median radius)")
+    count = len(radii)
+    alone = np.zeros(count, dtype=bool)
+    if alone_above is not None and count:
+        alone = radii > alone_above * np.median(radii)
+    grouped = np.flatnonzero(~alone)
+    order = grouped
+    # Level by level: the nodes of a level are runs [start, start + size) of ``order``.
+    level_starts = [np.zeros(1 if grouped.size else 0, dtype=np.intp)]
+    level_counts = [np.full(1 if grouped.size else 0, grouped.size, dtype=np.intp)]
+    level_children = []
+    while True:
+        starts, counts = level_starts[-1], level_counts[-1]
+        split = counts > per_leaf
+        if not np.any(split):
+            level_children.append(np.full(len(starts), -1, dtype=np.intp))
+            break
+        # Each node to split is sorted along the longest side of its centres' box, then halved.
+        node_of = np.repeat(np.arange(len(starts)), counts)
+        position = _spread(starts, counts)
+        points = centres[order[position]]
+        padded = np.concatenate([points, points[-1:]])
+        # The nodes of one level are disjoint runs of ``points``: reduce each run.
+        local = np.cumsum(counts) - counts
+        edges = np.empty(2 * len(starts), dtype=np.intp)
+        edges[0::2], edges[1::2] = local, local + counts
+        lowest = np.minimum.reduceat(padded, edges, axis=0)[0::2]
+        highest = np.maximum.reduceat(padded, edges, axis=0)[0::2]
+        longest = np.argmax(highest - lowest, axis=1)
+        key = points[np.arange(len(points)), longest[node_of]]
+        resorted = np.lexsort((key, node_of))
+        order = order.copy()
+        order[position] = order[position[resorted]]
+        first_child = np.full(len(starts), -1, dtype=np.intp)
+        halves = counts[split] // 2
+        child_starts = np.empty(2 * int(split.sum()), dtype=np.intp)
+        child_counts = np.empty_like(child_starts)
+        child_starts[0::2], child_starts[1::2] = starts[split], starts[split] + halves
+        child_counts[0::2], child_counts[1::2] = halves, counts[split] - halves
+        offset = sum(len(level) for level in level_starts)
+        first_child[split] = offset + 2 * np.arange(int(split.sum()))
+        level_children.append(first_child)
+        level_starts.append(child_starts)
+        level_counts.append(child_counts)
+    # The spheres larger than alone_above: one leaf and one root each, after the tree.
+    big = np.flatnonzero(alone)
+    members = np.concatenate([order, big]).astype(np.intp)
+    tree_size = sum(len(level) for level in level_starts)
+    starts = np.concatenate(level_starts + [grouped.size + np.arange(big.size)]).astype(np.intp)
+    counts = np.concatenate(level_counts + [np.ones(big.size, dtype=np.intp)]).astype(np.intp)
+    children = np.concatenate(level_children + [np.full(big.size, -1, dtype=np.intp)]).astype(np.intp)
+    roots = np.concatenate([np.zeros(1 if grouped.size else 0, dtype=np.intp),
+                            tree_size + np.arange(big.size)]).astype(np.intp)
+    # Boxes: each leaf over its spheres, then each node as the union of its two children.
+    reach = radii * (1.0 + TOL.tangent)
+    sphere_lows = centres[members] - reach[members, None]
+    sphere_highs = centres[members] + reach[members, None]
+    nodes = len(starts)
+    lows = np.empty((nodes, 3))
+    highs = np.empty((nodes, 3))
+    leaves = np.flatnonzero(children < 0)
+    if leaves.size:
+        leaf_order = leaves[np.argsort(starts[leaves], kind="stable")]
+        # Leaves tile ``members`` without gaps, in order of their starts.
+        lows[leaf_order] = np.minimum.reduceat(sphere_lows, starts[leaf_order], axis=0)
+        highs[leaf_order] = np.maximum.reduceat(sphere_highs, starts[leaf_order], axis=0)
+    offset = 0
+    offsets = []
+    for level in level_starts:
+        offsets.append(offset)
+        offset += len(level)
+    for level in range(len(level_children) - 2, -1, -1):
+        first_child = level_children[level]
+        parents = np.flatnonzero(first_child >= 0)
+        children_of = first_child[parents]
+        nodes_here = offsets[level] + parents
+        lows[nodes_here] = np.minimum(lows[children_of], lows[children_of + 1])
+        highs[nodes_here] = np.maximum(highs[children_of], highs[children_of + 1])
+    return SphereHierarchy(lows, highs, children, members, starts, counts, roots)
+
+
+def pairs_in_hierarchy(origins: NDArray[np.float64], directions: NDArray[np.float64],
+                       tree: SphereHierarchy, scale: float = 1.0):
+    """The (ray, sphere) pairs that can meet, for rays with origins of their own, by the BVH.
+
+    As :func:`pairs_near_rays`, with the boxes of :func:`sphere_hierarchy` in place of the
+    groups' bounds: every ray starts at the roots, and at each level the (ray, box) pairs
+    whose ray passes through the box (the slab test: the ray is inside the box's three
+    slabs x_low ≤ x ≤ x_high, … at once, for some t ≥ 0) go on to the box's two children,
+    or, at a leaf, to its spheres. One NumPy pass per level of the tree, none per ray or
+    per box. The boxes are widened by far more than the rounding of the test (1e-12 of
+    the scale, as in :func:`pairs_near_rays`), a comparison that NaN makes undecided keeps
+    the pair, so no hit is dropped.
+
+    Parameters
+    ----------
+    origins, directions : (3, N) float
+        Origin and direction of every ray, one column per ray (directions of any
+        non-zero length: normalised here).
+    tree : SphereHierarchy
+    scale : float
+        The size of the coordinates involved, at least 1.
+
+    Returns
+    -------
+    rays, spheres : (M,) int
+        As :func:`candidate_pairs`: every pair the exact test would report as a hit in
+        front of the origin is among them, and no pair twice.
+
+    Raises
+    ------
+    ValueError
+        For arrays of the wrong shape or different numbers of rays, NaN or inf, a zero
+        direction and a scale below 1; TypeError when ``tree`` is no SphereHierarchy.
+
+    Examples
+    --------
+    Two rays along +x from (−5, 0, 0), one at height 0 and one at height 3, and eight
+    spheres of radius 0.4 in a row along x: the first ray is paired with every sphere,
+    the second with none.
+
+    >>> tree = sphere_hierarchy(np.array([[x, 0.0, 0.0] for x in range(8)]), np.full(8, 0.4), 2)
+    >>> rays, spheres = pairs_in_hierarchy(np.array([[-5.0, -5.0], [0.0, 3.0], [0.0, 0.0]]),
+    ...                                    np.array([[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]]), tree)
+    >>> sorted(set(rays.tolist())), sorted(spheres.tolist())
+    ([0], [0, 1, 2, 3, 4, 5, 6, 7])
+    """
+    origins = _ray_columns(origins, "origins", "ray origin")
+    directions = _ray_directions(directions)
+    if origins.shape[1] != directions.shape[1]:
+        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
+                         f"{directions.shape[1]}; give one origin per direction")
+    validate.instance(tree, SphereHierarchy, "tree", "the SphereHierarchy of sphere_hierarchy()")
+    scale = _checked_scale(scale)
+    count = directions.shape[1]
+    nothing = np.empty(0, dtype=np.intp)
+    if count == 0 or len(tree.roots) == 0:
+        return nothing, nothing.copy()
+    margin = 1e-12 * scale
+    lows = (tree.lows - margin).T.copy()     # (3, B): one row per axis, for np.take
+    highs = (tree.highs + margin).T.copy()
+    with np.errstate(divide="ignore"):
+        # 1/d̂ per axis, ±inf along an axis the ray does not move along.
+        inverse = 1.0 / directions
+    rays = np.repeat(np.arange(count), len(tree.roots))
+    nodes = np.tile(tree.roots, count)
+    found_rays, found_spheres = [nothing], [nothing]
+    while rays.size:
+        t_enter = np.full(rays.size, -np.inf)
+        t_leave = np.full(rays.size, np.inf)
+        with np.errstate(invalid="ignore", over="ignore"):
+            for axis in range(3):
+                origin = np.take(origins[axis], rays)
+                step = np.take(inverse[axis], rays)
+                t_low = (np.take(lows[axis], nodes) - origin) * step
+                t_high = (np.take(highs[axis], nodes) - origin) * step
+                # A NaN (0·inf: an origin on a widened face, moving along it) passes on
+                # through minimum/maximum, and the comparisons below then keep the pair.
+                np.maximum(t_enter, np.minimum(t_low, t_high), out=t_enter)
+                np.minimum(t_leave, np.maximum(t_low, t_high), out=t_leave)
+            # The rounding of t is a few ulp of it; 1e-9 of |t| is far above that. An
+            # infinite t (a ray parallel to a slab, outside it) is exact: no slack.
+            slack = 1e-9 * (np.abs(t_enter) + np.abs(t_leave))
+            slack[~np.isfinite(slack)] = 0.0
+            missed = (t_enter > t_leave + slack) | (t_leave + slack < 0.0)
+        rays, nodes = rays[~missed], nodes[~missed]
+        first_child = tree.children[nodes]
+        leaf = first_child < 0
+        leaf_nodes = nodes[leaf]
+        sizes = tree.counts[leaf_nodes]
+        found_rays.append(np.repeat(rays[leaf], sizes))
+        found_spheres.append(tree.members[_spread(tree.starts[leaf_nodes], sizes)])
+        inner = ~leaf
+        rays = np.repeat(rays[inner], 2)
+        nodes = np.repeat(first_child[inner], 2)
+        nodes[1::2] += 1
+    return np.concatenate(found_rays), np.concatenate(found_spheres)
 
 
 #: Pairs tested at once by :func:`pairs_near_rays`: bounds its (G, n) temporaries at 8 MB.

@@ -29,6 +29,7 @@ A scene is plain data (:class:`Scene` with :class:`Sphere`, :class:`PlaneSurface
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
@@ -37,7 +38,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from course import validate
-from course.culling import SphereClusters, candidate_pairs, cluster_spheres, pairs_near_rays
+from course.culling import (PixelRectangles, SphereHierarchy, candidate_pairs, pairs_in_hierarchy,
+                            sphere_hierarchy)
 from course.numeric import as_plane, ray_plane_parameter, ray_sphere_roots
 from course.tolerances import EPS, TOL
 
@@ -262,13 +264,17 @@ def many_spheres_scene(count: int, seed: int = 0) -> Scene:
 SCENE_SIZE_LIMITS = (1e-150, 1e150)
 
 
-def _check_scene_size(scene: Scene) -> None:
+def _check_scene_size(scene: Scene, spheres: "_SphereArrays | None" = None) -> None:
     sizes = [float(np.max(np.abs(np.asarray(scene.camera.E, dtype=float)))),
              float(scene.camera.width),
              float(np.max(np.abs(np.asarray(scene.light.position, dtype=float))))]
-    for sphere in scene.spheres:
-        sizes.append(float(np.max(np.abs(np.asarray(sphere.centre, dtype=float)))))
-        sizes.append(float(sphere.r))
+    if spheres is not None:
+        if len(spheres.radii):
+            sizes += [float(np.max(np.abs(spheres.centres))), float(np.max(spheres.radii))]
+    else:
+        for sphere in scene.spheres:
+            sizes.append(float(np.max(np.abs(np.asarray(sphere.centre, dtype=float)))))
+            sizes.append(float(sphere.r))
     for surface in list(scene.planes) + [PlaneSurface(scene.camera.screen)]:
         plane = as_plane(surface.plane)
         sizes.append(abs(plane.D) / float(np.linalg.norm(plane.normal)))
@@ -287,6 +293,58 @@ def _check_scene_size(scene: Scene) -> None:
         )
 
 
+class _SphereArrays(NamedTuple):
+    """The spheres of a scene as arrays, checked."""
+
+    centres: NDArray[np.float64]   # (S, 3)
+    radii: NDArray[np.float64]     # (S,)
+    colours: NDArray[np.float64]   # (S, 3)
+    mirrors: NDArray[np.float64]   # (S,)
+
+
+#: The kinds of number a "plain" sphere holds (see _plain_spheres); bool is not among them.
+_PLAIN_NUMBERS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+_PLAIN_TRIPLES = frozenset({tuple, list})
+
+
+def _plain_spheres(spheres) -> _SphereArrays | None:
+    """The spheres as arrays when every one is plain and valid, else None.
+
+    Plain: a :class:`Sphere` whose centre and colour are tuples or lists of three numbers
+    of a kind in :data:`_PLAIN_NUMBERS` and whose r and mirror are such numbers. Valid:
+    what the checks of :func:`check_scene` ask (finite centres, r > 0, colours and mirror
+    in [0, 1]). The kinds are looked at once per list (sets of types, no Python loop per
+    sphere) and the values once per array, so 10,000 spheres take milliseconds instead of
+    the half second of one check per sphere. Anything else (another kind of number, an
+    array as a centre, a value out of range) gives None, and the checks then run sphere
+    by sphere and say what is wrong, as before.
+    """
+    if not spheres or set(map(type, spheres)) != {Sphere}:
+        return None
+    centres = [sphere.centre for sphere in spheres]
+    colours = [sphere.colour for sphere in spheres]
+    radii = [sphere.r for sphere in spheres]
+    mirrors = [sphere.mirror for sphere in spheres]
+    for triples in (centres, colours):
+        if not set(map(type, triples)) <= _PLAIN_TRIPLES or set(map(len, triples)) != {3}:
+            return None
+        if not set(map(type, itertools.chain.from_iterable(triples))) <= _PLAIN_NUMBERS:
+            return None
+    if not (set(map(type, radii)) | set(map(type, mirrors))) <= _PLAIN_NUMBERS:
+        return None
+    try:
+        arrays = _SphereArrays(np.array(centres, dtype=float), np.array(radii, dtype=float),
+                               np.array(colours, dtype=float), np.array(mirrors, dtype=float))
+    except (OverflowError, TypeError, ValueError):
+        return None
+    with np.errstate(invalid="ignore"):
+        valid = (np.all(np.isfinite(arrays.centres)) and np.all(np.isfinite(arrays.radii))
+                 and np.all(arrays.radii > 0)
+                 and np.all((arrays.colours >= 0) & (arrays.colours <= 1))
+                 and np.all((arrays.mirrors >= 0) & (arrays.mirrors <= 1)))
+    return arrays if valid else None
+
+
 def check_scene(scene: Scene) -> None:
     """Raise ValueError, in the lecture's words, for anything :func:`render` cannot draw.
 
@@ -295,12 +353,18 @@ def check_scene(scene: Scene) -> None:
     screen has a positive width and ``up`` is not perpendicular to the screen; the
     light is a finite point with intensity ≥ 0.
     """
+    _check_scene(scene)
+
+
+def _check_scene(scene: Scene) -> _SphereArrays:
+    """check_scene, returning the spheres as arrays."""
     validate.instance(scene, Scene, "scene", "a Scene (see lecture_scene())")
     validate.instance(scene.camera, Camera, "scene.camera", "a Camera")
     validate.instance(scene.light, Light, "scene.light", "a Light")
     for field in ("spheres", "planes"):
         validate.instance(getattr(scene, field), (list, tuple), f"scene.{field}", "a list")
-    for index, sphere in enumerate(scene.spheres):
+    arrays = _plain_spheres(scene.spheres)
+    for index, sphere in enumerate(scene.spheres if arrays is None else ()):
         name = f"spheres[{index}]"
         validate.instance(sphere, Sphere, name, "a Sphere")
         validate.point(sphere.centre, f"{name}.centre", what="the centre (h, k, l)")
@@ -326,8 +390,15 @@ def check_scene(scene: Scene) -> None:
     validate.point(scene.camera.E, "camera.E", what="the camera (x_c, y_c, z_c)")
     as_plane(scene.camera.screen, "camera.screen")
     validate.positive(scene.camera.width, "camera.width", " (the width of the screen)")
-    _check_scene_size(scene)
+    if arrays is None:
+        spheres = scene.spheres
+        arrays = _SphereArrays(np.array([s.centre for s in spheres], dtype=float).reshape(-1, 3),
+                               np.array([s.r for s in spheres], dtype=float),
+                               np.array([s.colour for s in spheres], dtype=float).reshape(-1, 3),
+                               np.array([s.mirror for s in spheres], dtype=float))
+    _check_scene_size(scene, arrays)
     screen_frame(scene.camera, 1, 1)
+    return arrays
 
 
 # --------------------------------------------------------------------------------------
@@ -482,23 +553,27 @@ class _Packed(NamedTuple):
     ambient: float
     background: NDArray[np.float64]
     offset: float | None             # Scene.shadow_offset: None = per hit (_spawn_offsets)
-    clusters: SphereClusters | None  # groups of neighbouring spheres, for mirror rays
+    hierarchy: SphereHierarchy | None  # boxes inside boxes around the spheres, for mirror rays
     # Per object k (and 0 for "no hit"): the size of the numbers its intersection test
     # works with, max|h|, |k|, |l| + r for a sphere and |D|/|n| for a plane (_spawn_offsets).
     surface_sizes: NDArray[np.float64]  # (K + 1,)
 
 
-def _pack(scene: Scene) -> _Packed:
-    check_scene(scene)
-    centres = np.array([s.centre for s in scene.spheres], dtype=float).reshape(-1, 3)
-    radii = np.array([s.r for s in scene.spheres], dtype=float)
+def _pack(scene: Scene, many_origins: bool | str = True) -> _Packed:
+    """The scene as arrays, with the sphere index of rays that do not share an origin
+    (mirror rays) when ``many_origins`` is True, or is "mirrors" and a surface is a mirror;
+    False skips it (a trace of primary rays, shadow rays, a render without a bounce)."""
+    spheres = _check_scene(scene)
+    centres, radii = spheres.centres, spheres.radii
     planes = [as_plane(p.plane) for p in scene.planes]
     plane_normals = np.array([p.normal for p in planes], dtype=float).reshape(-1, 3)
     plane_D = np.array([p.D for p in planes], dtype=float)
     plane_unit_normals = np.array([p.unit_normal for p in planes], dtype=float).reshape(-1, 3)
     surfaces = list(scene.spheres) + list(scene.planes)
-    colours = np.array([s.colour for s in surfaces] + [scene.background], dtype=float).T.copy()
-    mirrors = np.array([s.mirror for s in surfaces] + [0.0], dtype=float)
+    colours = np.concatenate([spheres.colours,
+                              np.array([s.colour for s in scene.planes], dtype=float).reshape(-1, 3),
+                              np.array([scene.background], dtype=float)]).T.copy()
+    mirrors = np.concatenate([spheres.mirrors, np.array([s.mirror for s in scene.planes] + [0.0], dtype=float)])
     count = len(surfaces) + 1
     normal_centres = np.zeros((3, count))
     normal_centres[:, :len(radii)] = centres.T
@@ -516,7 +591,9 @@ def _pack(scene: Scene) -> _Packed:
                    float(scene.light.intensity), float(scene.ambient),
                    np.asarray(scene.background, dtype=float),
                    None if scene.shadow_offset is None else float(scene.shadow_offset),
-                   cluster_spheres(centres, radii) if len(radii) >= CULL_FROM_SPHERES else None,
+                   (sphere_hierarchy(centres, radii)
+                    if len(radii) >= CULL_FROM_SPHERES and (many_origins is True or (
+                        many_origins == "mirrors" and bool(np.any(mirrors > 0)))) else None),
                    _surface_sizes(centres, radii, plane_normals, plane_D))
 
 
@@ -623,20 +700,33 @@ def _scale(*arrays) -> float:
     return max([1.0] + [float(np.max(np.abs(array))) for array in arrays if array.size])
 
 
-def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: bool = True):
+def _nearest(packed: _Packed, origins, directions, t_min: float, accelerate: bool = True,
+             pairs=None, every_ray=()):
+    """(t, index) of the nearest hit of each ray; ``pairs`` = culled (ray, sphere) pairs
+    made by the caller (the primary rays of a tile, culling.PixelRectangles), or None;
+    ``every_ray``: spheres to test against every ray besides the pairs, one at a time."""
     count = directions.shape[1]
     best_t = np.full(count, np.inf)
     best_index = np.full(count, -1, dtype=np.intp)
     shared_origin = origins.shape[1] == 1
-    pairs = None
-    if accelerate and t_min >= 0 and len(packed.radii) >= CULL_FROM_SPHERES:
+    if not accelerate:
+        pairs = None
+    elif pairs is None and t_min >= 0 and len(packed.radii) >= CULL_FROM_SPHERES:
         scale = _scale(origins, packed.centres)
         if shared_origin:
             pairs = candidate_pairs(origins[:, 0], directions, packed.centres, packed.radii, scale)
         else:
-            pairs = pairs_near_rays(origins, directions, packed.clusters, scale)
+            pairs = pairs_in_hierarchy(origins, directions, packed.hierarchy, scale)
     if pairs is not None:
         _nearest_of_pairs(packed, origins, directions, t_min, pairs, best_t, best_index)
+        # A sphere around or beside E (the RTIOW ground) would be paired with every ray:
+        # one pass over the rays' contiguous arrays costs less than a gather per pair.
+        # Its index decides a tie, as in the loop over spheres in order.
+        for k in every_ray:
+            t = _sphere_entry(origins, directions, packed.centres[k], packed.radii[k], t_min)
+            closer = (t < best_t) | ((t == best_t) & (k < best_index))
+            best_t[closer] = t[closer]
+            best_index[closer] = k
     else:
         for k, (centre, r) in enumerate(zip(packed.centres, packed.radii)):
             rows = (_cone_candidates(origins[:, 0], directions, centre, r)
@@ -779,7 +869,7 @@ def shadow_rays_blocked(scene: Scene, points, normals=None, offset: float | None
     -------
     blocked : (N,) bool
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins=False)
     point_rows = validate.points(points, "points", what="a hit point")
     origins = np.ascontiguousarray(point_rows.values.T)
     if offset is not None:
@@ -861,9 +951,12 @@ def _shade(packed: _Packed, points, normals, index, shadows: bool, offset,
 
 
 def _render_rays(packed: _Packed, origins, directions, shadows: bool, bounce: bool,
-                 offset: float | None, accelerate: bool = True):
-    """The colour seen along each ray, shape (3, n); offset None = ε per hit (SPAWN_OFFSET_ULPS)."""
-    t, index = _nearest(packed, origins, directions, 0.0, accelerate)
+                 offset: float | None, accelerate: bool = True, pairs=None, every_ray=()):
+    """The colour seen along each ray, shape (3, n); offset None = ε per hit (SPAWN_OFFSET_ULPS).
+
+    ``pairs``, ``every_ray``: the culled (ray, sphere) pairs of these rays and the spheres
+    to test against all of them, or None and () (see _nearest)."""
+    t, index = _nearest(packed, origins, directions, 0.0, accelerate, pairs, every_ray)
     t_hit = np.where(index >= 0, t, 0.0)
     points, normals = _surface(packed, origins, directions, t_hit, index)
     step = _spawn_offsets(packed, origins, t_hit, index) if offset is None else offset
@@ -912,6 +1005,15 @@ def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int,
             directions[axis] = component.ravel()
         directions /= np.sqrt(np.einsum("ij,ij->j", directions, directions))
         yield rows, directions
+
+
+def _primary_pairs(packed: _Packed, frame: ScreenFrame, width: int, height: int,
+                   within: tuple[float, float] = (0.5, 0.5), accelerate: bool = True):
+    """The PixelRectangles of the primary rays, or None where they are not used."""
+    if accelerate and len(packed.radii) >= CULL_FROM_SPHERES:
+        return PixelRectangles(packed.centres, packed.radii, frame, width, height, within,
+                               _scale(frame.E.reshape(3, 1), packed.centres))
+    return None
 
 
 #: One allocation of this size, made and dropped before the first tile (see _keep_tile_memory).
@@ -981,7 +1083,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
     >>> round(float(hits.t[17, 31]), 12), int(hits.index[17, 31])
     (5.2, 0)
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins=False)
     width, height = validate.image_size(width, height)
     tile_rays = validate.count(tile_rays, "tile_rays", minimum=1)
     frame = screen_frame(scene.camera, width, height)
@@ -990,9 +1092,12 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
     points_image = np.empty((height, width, 3))
     normals_image = np.empty((height, width, 3))
     origin = frame.E.reshape(3, 1)
+    rectangles = _primary_pairs(packed, frame, width, height, accelerate=accelerate)
 
     def work(rows, directions):
-        t, index = _nearest(packed, origin, directions, 0.0, accelerate)
+        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
+        every_ray = () if rectangles is None else rectangles.everywhere
+        t, index = _nearest(packed, origin, directions, 0.0, accelerate, pairs, every_ray)
         _, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
         t_image[rows] = t.reshape(-1, width)
         index_image[rows] = index.reshape(-1, width)
@@ -1048,7 +1153,7 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     image : (height, width, 3) float
         Row 0 is the top of the picture.
     """
-    packed = _pack(scene)
+    packed = _pack(scene, many_origins="mirrors" if bounce is True or bounce is np.True_ else False)
     width, height = validate.image_size(width, height)
     offset = (packed.offset if shadow_offset is None
               else validate.non_negative(shadow_offset, "shadow_offset", " (it is a distance, or None)"))
@@ -1062,11 +1167,17 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     total = np.zeros((height, width, 3)) if len(positions) > 1 else image
     origin = frame.E.reshape(3, 1)
 
+    rectangles = None
+
     def work(rows, directions):
-        colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate)
+        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
+        every_ray = () if rectangles is None else rectangles.everywhere
+        colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate, pairs,
+                              every_ray)
         image[rows] = colour.T.reshape(-1, width, 3)
 
     for within in positions:
+        rectangles = _primary_pairs(packed, frame, width, height, within, accelerate)
         _for_each_tile(work, frame, width, height, tile_rays, workers, within)
         if total is not image:
             # Each sample's colour is clipped to [0, 1] as a pixel shows it, then averaged.

@@ -119,6 +119,87 @@ def test_candidate_pairs_skip_spheres_behind_the_apex_and_cull_most_pairs():
     assert none.size == 0
 
 
+@pytest.mark.parametrize("per_leaf", [1, 4, 9])
+@pytest.mark.parametrize("seed", range(3))
+def test_pairs_in_hierarchy_keep_every_pair_that_meets_once(seed, per_leaf):
+    rng = np.random.default_rng(seed)
+    origins = rng.uniform(-5, 5, (3, 2000))
+    directions = _random_rays(rng, 2000, 3.0)
+    centres = rng.uniform(-6, 6, (150, 3))
+    radii = rng.uniform(0.01, 1.0, 150)
+    radii[:2] = [40.0, 25.0]   # larger than LARGE_SPHERE_RATIO median radii: roots of their own
+    tree = culling.sphere_hierarchy(centres, radii, per_leaf)
+    rays, spheres = culling.pairs_in_hierarchy(origins, directions, tree, scale=60.0)
+    pairs = list(zip(rays.tolist(), spheres.tolist()))
+    expected = _hitting_pairs(origins, directions, centres, radii)
+    assert expected
+    assert expected <= set(pairs)
+    assert len(pairs) == len(set(pairs))
+    # Culled: far fewer pairs than every ray with every sphere.
+    assert len(pairs) < 0.2 * 2000 * 150
+
+
+def test_pairs_in_hierarchy_keep_rays_along_the_axes_and_from_the_faces_of_boxes():
+    # Directions with zero components (1/d = ±inf in the slab test) and origins on the
+    # planes of box faces (0·inf = NaN) must keep every pair the exact test reports.
+    # Spheres of radius 0.75 on a grid of spacing 1: rays along the axes through
+    # half-integer points pass their centres at 0.71 and meet them.
+    grid = np.array([[x, y, z] for x in range(4) for y in range(4) for z in range(4)], dtype=float)
+    radii = np.full(len(grid), 0.75)
+    tree = culling.sphere_hierarchy(grid, radii, 2)
+    scale = 4.0
+    # The corners of the boxes as the slab test widens them (by 1e-12 of the scale).
+    corners = np.concatenate([tree.lows - 1e-12 * scale, tree.highs + 1e-12 * scale])
+    rng = np.random.default_rng(8)
+    starts = np.concatenate([corners[rng.integers(0, len(corners), 300)],
+                             rng.integers(-2, 6, (300, 3)).astype(float) + 0.5])
+    axes = np.eye(3)[rng.integers(0, 3, len(starts))] * rng.choice([-1.0, 1.0], (len(starts), 1))
+    origins, directions = starts.T.copy(), axes.T.copy()
+    rays, spheres = culling.pairs_in_hierarchy(origins, directions, tree, scale=scale)
+    expected = _hitting_pairs(origins, directions, grid, radii)
+    assert len(expected) > 100
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_hierarchy_holds_every_sphere_once_inside_nested_boxes():
+    rng = np.random.default_rng(6)
+    centres = rng.normal(size=(333, 3)) * [5.0, 1.0, 2.0]
+    radii = rng.uniform(0.05, 0.3, 333)
+    radii[7] = 30.0
+    tree = culling.sphere_hierarchy(centres, radii, 4)
+    leaves = np.flatnonzero(tree.children < 0)
+    members = np.concatenate([tree.members[tree.starts[b]:tree.starts[b] + tree.counts[b]] for b in leaves])
+    assert sorted(members.tolist()) == list(range(333))
+    assert tree.counts[leaves].max() <= 4
+    # The large sphere is a leaf and a root of its own; the tree's root holds the rest.
+    alone = [b for b in tree.roots if tree.counts[b] == 1]
+    assert len(tree.roots) == 2 and tree.members[tree.starts[alone[0]]] == 7
+    for b in range(len(tree.lows)):
+        inside = tree.members[tree.starts[b]:tree.starts[b] + tree.counts[b]]
+        assert np.all(centres[inside] - radii[inside, None] >= tree.lows[b])
+        assert np.all(centres[inside] + radii[inside, None] <= tree.highs[b])
+        child = tree.children[b]
+        if child >= 0:
+            assert tree.counts[child] + tree.counts[child + 1] == tree.counts[b]
+            assert tree.starts[child] == tree.starts[b]
+            assert tree.starts[child + 1] == tree.starts[b] + tree.counts[child]
+
+
+def test_pairs_in_hierarchy_refuse_bad_input_in_the_lecture_words():
+    tree = culling.sphere_hierarchy(np.zeros((1, 3)), np.ones(1))
+    with pytest.raises(ValueError, match="one origin per direction"):
+        culling.pairs_in_hierarchy(np.zeros((3, 2)), np.ones((3, 3)), tree)
+    with pytest.raises(ValueError, match="direction needs a non-zero length"):
+        culling.pairs_in_hierarchy(np.zeros((3, 1)), np.zeros((3, 1)), tree)
+    with pytest.raises(TypeError, match="SphereHierarchy"):
+        culling.pairs_in_hierarchy(np.zeros((3, 1)), np.ones((3, 1)), culling.cluster_spheres(np.zeros((1, 3)), np.ones(1)))
+    with pytest.raises(ValueError, match="per_leaf"):
+        culling.sphere_hierarchy(np.zeros((1, 3)), np.ones(1), 0)
+    empty = culling.sphere_hierarchy(np.empty((0, 3)), np.empty(0))
+    rays, spheres = culling.pairs_in_hierarchy(np.zeros((3, 1)), np.ones((3, 1)), empty)
+    assert rays.size == spheres.size == 0
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_pairs_near_rays_keep_every_pair_that_meets(seed):
     rng = np.random.default_rng(seed)
@@ -160,3 +241,106 @@ def test_a_sphere_beyond_the_range_of_squares_is_never_culled_away():
                                                   np.array([s.centre for s in scene.spheres]),
                                                   np.array([s.r for s in scene.spheres]), 1e200)
     assert np.count_nonzero(spheres == 20) == rays.shape[1]
+
+
+# --------------------------------------------------------------------------------------
+# The primary rays' pixel rectangles (culling.PixelRectangles)
+# --------------------------------------------------------------------------------------
+
+
+def _primary_directions(scene, width, height, within):
+    """The screen frame and the (3, N) unit directions through every pixel, row after row."""
+    frame = rt.screen_frame(scene.camera, width, height)
+    across = ((np.arange(width) + within[0]) / width - 0.5) * frame.width
+    down = (0.5 - (np.arange(height) + within[1]) / height) * frame.height
+    directions = np.stack([(frame.centre[axis] - frame.E[axis] + frame.right[axis] * across[None, :]
+                            + frame.up[axis] * down[:, None]).ravel() for axis in range(3)])
+    return frame, directions / np.sqrt(np.einsum("ij,ij->j", directions, directions))
+
+
+def _sphere_arrays(scene):
+    return (np.array([s.centre for s in scene.spheres], dtype=float),
+            np.array([s.r for s in scene.spheres], dtype=float))
+
+
+@pytest.mark.parametrize("within", [(0.5, 0.5), (0.25, 0.75)], ids=["centre", "subpixel"])
+@pytest.mark.parametrize("shift, size", [(0.0, 1.0), (1e6, 1.0), (0.0, 1e-6), (3e3, 1e3)],
+                         ids=["as-is", "moved-1e6", "scaled-1e-6", "moved-and-scaled"])
+@pytest.mark.parametrize("seed", range(3))
+def test_pixel_rectangles_keep_every_pair_that_meets(seed, shift, size, within):
+    scene = scattered_scene(seed, 150)
+    moved = lambda p: tuple(float(size * x + shift) for x in p)  # noqa: E731
+    camera = scene.camera
+    A, B, C, D = camera.screen
+    E = np.asarray(camera.E)
+    # The same screen, through the moved and scaled foot of the perpendicular from E.
+    foot = E - (np.dot((A, B, C), E) + D) / np.dot((A, B, C), (A, B, C)) * np.array([A, B, C])
+    screen = (A, B, C, -float(np.dot((A, B, C), moved(foot))))
+    scene = rt.Scene(camera=rt.Camera(moved(E), screen, camera.width * size),
+                     light=scene.light,
+                     spheres=[rt.Sphere(moved(s.centre), s.r * size) for s in scene.spheres])
+    width, height = 72, 40
+    frame, directions = _primary_directions(scene, width, height, within)
+    centres, radii = _sphere_arrays(scene)
+    scale = max(1.0, float(np.max(np.abs(frame.E))), float(np.max(np.abs(centres))))
+    rectangles = culling.PixelRectangles(centres, radii, frame, width, height, within, scale)
+    rays, spheres = rectangles.pairs(slice(0, height))
+    expected = _hitting_pairs(frame.E[:, None], directions, centres, radii)
+    assert expected, "the scene should have hits"
+    assert expected <= set(zip(rays.tolist(), spheres.tolist()))
+    # And by tiles of a few rows, the same pairs.
+    tiled = set()
+    for top in range(0, height, 7):
+        tile_rays, tile_spheres = rectangles.pairs(slice(top, min(height, top + 7)))
+        tiled |= set(zip((tile_rays + top * width).tolist(), tile_spheres.tolist()))
+    assert tiled == set(zip(rays.tolist(), spheres.tolist()))
+
+
+def test_pixel_rectangles_keep_rays_that_graze_small_far_spheres():
+    # Spheres placed so that pixel rays pass them at exactly r (the exact test's knife edge).
+    scene = rt.many_spheres_scene(10)
+    width, height = 64, 36
+    frame, directions = _primary_directions(scene, width, height, (0.5, 0.5))
+    rng = np.random.default_rng(3)
+    picked = rng.choice(width * height, 40, replace=False)
+    distances = rng.uniform(2.0, 40.0, 40)
+    radii = rng.uniform(1e-4, 0.05, 40)
+    sideways = rng.normal(size=(3, 40))
+    sideways -= np.sum(sideways * directions[:, picked], axis=0) * directions[:, picked]
+    sideways *= radii / np.linalg.norm(sideways, axis=0)
+    placed = frame.E[:, None] + distances * directions[:, picked] + sideways
+    spheres = [rt.Sphere(tuple(c), float(r)) for c, r in zip(placed.T, radii)]
+    scene = rt.Scene(camera=scene.camera, light=scene.light, spheres=spheres)
+    centres, radii = _sphere_arrays(scene)
+    scale = max(1.0, float(np.max(np.abs(frame.E))), float(np.max(np.abs(centres))))
+    rays, found = culling.PixelRectangles(centres, radii, frame, width, height, (0.5, 0.5),
+                                          scale).pairs(slice(0, height))
+    expected = _hitting_pairs(frame.E[:, None], directions, centres, radii)
+    assert expected <= set(zip(rays.tolist(), found.tolist()))
+
+
+def test_pixel_rectangles_refuse_bad_input_in_the_lecture_words():
+    frame = rt.screen_frame(rt.lecture_scene().camera, 16, 9)
+    one = (np.zeros((1, 3)), np.ones(1))
+    with pytest.raises(ValueError, match="within must be between 0 and 1"):
+        culling.PixelRectangles(*one, frame, 16, 9, (0.5, 1.5))
+    with pytest.raises(ValueError, match="whole number of pixels"):
+        culling.PixelRectangles(*one, frame, 0, 9)
+    with pytest.raises(ValueError, match="radius r > 0"):
+        culling.PixelRectangles(np.zeros((1, 3)), np.zeros(1), frame, 16, 9)
+
+
+def test_spheres_around_the_camera_are_tested_against_every_ray_and_keep_the_first_of_a_tie():
+    # Two copies of a large sphere that holds the camera (paired with every ray, tested
+    # sphere by sphere) and a copy of a small one (in its pixel rectangle): of equal t the
+    # brute force reports the sphere that comes first, and so must the culled trace.
+    scene = rt.many_spheres_scene(12, seed=4)
+    E = scene.camera.E
+    around = rt.Sphere(centre=(E[0] + 0.5, E[1], E[2] - 1.0), r=3.0)
+    small = scene.spheres[2]
+    scene.spheres[5:5] = [around]
+    scene.spheres += [rt.Sphere(centre=small.centre, r=small.r), around]
+    culled, brute = rt.trace(scene, 64, 36), rt.trace(scene, 64, 36, accelerate=False)
+    assert _same_hits(culled, brute)
+    assert 5 in culled.index and len(scene.spheres) - 1 not in culled.index
+    assert np.array_equal(rt.render(scene, 48, 27), rt.render(scene, 48, 27, accelerate=False))
