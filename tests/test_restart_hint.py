@@ -6,6 +6,10 @@ student version the builder makes of the exercise sources now.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import nbformat
 import pytest
 from jupyter_client.manager import KernelManager
@@ -84,6 +88,10 @@ def test_a_name_error_deeper_down_keeps_its_traceback_and_gets_the_hint(fresh_ke
 
 
 def test_outside_ipython_nothing_is_installed():
-    assert restart_hint.install() is False
+    # a fresh interpreter: in this one another test may have left an IPython shell behind
+    script = "from course import restart_hint; print(restart_hint.install())"
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                         cwd=Path(restart_hint.__file__).resolve().parents[1])
+    assert run.stdout.strip() == "False"
     assert restart_hint.hint_for(NameError("name 'P' is not defined")).startswith(
         "NameError: name 'P' is not defined.\n" + HINT_START)
