@@ -149,6 +149,16 @@ def _checked_spheres(centres, radii) -> tuple[NDArray[np.float64], NDArray[np.fl
     return centre_rows, radius_values
 
 
+def _rays_of_their_own(origins, directions) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(3, N) ray origins and unit directions, one origin per direction, checked."""
+    origins = _ray_columns(origins, "origins", "ray origin")
+    directions = _ray_directions(directions)
+    if origins.shape[1] != directions.shape[1]:
+        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
+                         f"{directions.shape[1]}; give one origin per direction")
+    return origins, directions
+
+
 def _checked_scale(scale) -> float:
     scale_value = validate.scalar(scale, "scale")
     if scale_value < 1.0:
@@ -723,11 +733,7 @@ def pairs_in_hierarchy(origins: NDArray[np.float64], directions: NDArray[np.floa
     >>> sorted(set(rays.tolist())), sorted(spheres.tolist())
     ([0], [0, 1, 2, 3, 4, 5, 6, 7])
     """
-    origins = _ray_columns(origins, "origins", "ray origin")
-    directions = _ray_directions(directions)
-    if origins.shape[1] != directions.shape[1]:
-        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
-                         f"{directions.shape[1]}; give one origin per direction")
+    origins, directions = _rays_of_their_own(origins, directions)
     validate.instance(tree, SphereHierarchy, "tree", "the SphereHierarchy of sphere_hierarchy()")
     scale = _checked_scale(scale)
     count = directions.shape[1]
@@ -813,11 +819,7 @@ def pairs_near_rays(origins: NDArray[np.float64], directions: NDArray[np.float64
         For arrays of the wrong shape or different numbers of rays, NaN or inf, a zero
         direction and a scale below 1; TypeError when ``clusters`` is no SphereClusters.
     """
-    origins = _ray_columns(origins, "origins", "ray origin")
-    directions = _ray_directions(directions)
-    if origins.shape[1] != directions.shape[1]:
-        raise ValueError(f"origins has {origins.shape[1]} rays and directions has "
-                         f"{directions.shape[1]}; give one origin per direction")
+    origins, directions = _rays_of_their_own(origins, directions)
     validate.instance(clusters, SphereClusters, "clusters", "the SphereClusters of cluster_spheres()")
     scale = _checked_scale(scale)
     count = directions.shape[1]

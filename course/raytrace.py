@@ -1007,6 +1007,13 @@ def _tiles(frame: ScreenFrame, width: int, height: int, tile_rays: int,
         yield rows, directions
 
 
+def _tile_pairs(rectangles: PixelRectangles | None, rows: slice):
+    """(pairs, spheres for every ray) of one tile's primary rays, for _nearest; (None, ()) unculled."""
+    if rectangles is None:
+        return None, ()
+    return rectangles.pairs(rows, everywhere=False), rectangles.everywhere
+
+
 def _primary_pairs(packed: _Packed, frame: ScreenFrame, width: int, height: int,
                    within: tuple[float, float] = (0.5, 0.5), accelerate: bool = True):
     """The PixelRectangles of the primary rays, or None where they are not used."""
@@ -1095,8 +1102,7 @@ def trace(scene: Scene, width: int, height: int, *, tile_rays: int = TILE_RAYS,
     rectangles = _primary_pairs(packed, frame, width, height, accelerate=accelerate)
 
     def work(rows, directions):
-        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
-        every_ray = () if rectangles is None else rectangles.everywhere
+        pairs, every_ray = _tile_pairs(rectangles, rows)
         t, index = _nearest(packed, origin, directions, 0.0, accelerate, pairs, every_ray)
         _, normals = _surface(packed, origin, directions, np.where(index >= 0, t, 0.0), index)
         t_image[rows] = t.reshape(-1, width)
@@ -1170,8 +1176,7 @@ def render(scene: Scene, width: int, height: int, *, shadows: bool = True, bounc
     rectangles = None
 
     def work(rows, directions):
-        pairs = None if rectangles is None else rectangles.pairs(rows, everywhere=False)
-        every_ray = () if rectangles is None else rectangles.everywhere
+        pairs, every_ray = _tile_pairs(rectangles, rows)
         colour = _render_rays(packed, origin, directions, shadows, bounce, offset, accelerate, pairs,
                               every_ray)
         image[rows] = colour.T.reshape(-1, width, 3)
