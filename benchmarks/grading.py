@@ -48,6 +48,16 @@ def _kernel_seconds(notebook_path: Path) -> tuple[float, float]:
     return started - start, end - started
 
 
+def _at_least_one(text: str) -> int:
+    try:
+        number = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if number < 1:
+        raise argparse.ArgumentTypeError(f"{number}: it must be at least 1")
+    return number
+
+
 def _spread(rates: list[float]) -> str:
     return ", ".join(f"{rate:.0f}" for rate in rates)
 
@@ -55,11 +65,11 @@ def _spread(rates: list[float]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--students", type=int, default=None)
-    parser.add_argument("--jobs", type=int, default=None)
+    parser.add_argument("--students", type=_at_least_one, default=None)
+    parser.add_argument("--jobs", type=_at_least_one, default=None)
     parser.add_argument("--isolation", choices=("fork", "subprocess"), default="fork",
                         help="how each submission's process starts (course.grade --isolation)")
-    parser.add_argument("--repeat", type=int, default=3,
+    parser.add_argument("--repeat", type=_at_least_one, default=3,
                         help="rounds of both ways, alternating (the best round of each is compared)")
     parser.add_argument("--sandbox-per-submission", action="store_true",
                         help="sandboxed run without the forking grading server (the fallback where the "

@@ -416,17 +416,34 @@ def machine_load() -> tuple[float, float, float]:
         return (math.nan, math.nan, math.nan)
 
 
+def _at_least_one(text: str) -> int:
+    try:
+        number = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if number < 1:
+        raise argparse.ArgumentTypeError(f"{number}: it must be at least 1")
+    return number
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="640×360, up to 1000 spheres")
-    parser.add_argument("--repeats", type=int, default=None, help="N of best of N (default 3)")
-    parser.add_argument("--slow-repeats", type=int, default=None,
+    parser.add_argument("--repeats", type=_at_least_one, default=None, help="N of best of N (default 3)")
+    parser.add_argument("--slow-repeats", type=_at_least_one, default=None,
                         help="N for the RTIOW cover's renders (default: 1 at 1920×1080, else N)")
     parser.add_argument("--skip-profile", action="store_true")
     parser.add_argument("--skip-embree", action="store_true")
     parser.add_argument("--skip-mirror-culling", action="store_true")
     parser.add_argument("--skip-memory", action="store_true")
     args = parser.parse_args(argv)
+    if not args.skip_embree:
+        try:
+            import embreex  # noqa: F401
+            import trimesh  # noqa: F401
+        except ImportError as missing:
+            parser.error(f"{missing.name} is needed for the comparison with raw Embree: install the "
+                         "benchmark extra (make benchmark), or pass --skip-embree")
     width, height = (640, 360) if args.quick else (1920, 1080)
     counts = [1, 100, 1000] if args.quick else [1, 100, 1000, 10000]
     repeats = args.repeats or 3

@@ -39,9 +39,9 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-#: Where the submission's folder is inside the sandbox (its working directory); the same
-#: path as :data:`course.grading.sandbox.SUBMISSION_FOLDER`.
-SUBMISSION_FOLDER = "/grading/submission"
+# where the submission's folder is inside the sandbox (its working directory)
+from course.grading.sandbox import SUBMISSION_FOLDER
+
 
 # <sched.h>, <sys/mount.h>, <sys/prctl.h>, <linux/capability.h>: the same numbers on every Linux architecture
 _CLONE_NEWNS, _CLONE_NEWIPC, _CLONE_NEWUSER, _CLONE_NEWPID = 0x00020000, 0x08000000, 0x10000000, 0x20000000

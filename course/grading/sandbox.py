@@ -287,9 +287,13 @@ class Sandbox:
 
     # -- the command -----------------------------------------------------------------
 
+    def _size_options(self) -> list[str]:
+        """``--size`` for the next tmpfs: Limits.scratch bytes, where this bubblewrap knows the option."""
+        return ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
+
     def _walls(self, server: bool = False) -> list[str]:
         """bubblewrap's options up to the submission folder: namespaces, the read-only system, ``course``."""
-        sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
+        sized = self._size_options()
         command = [self.bwrap, *namespace_options(), "--die-with-parent", "--new-session",
                    "--cap-drop", "ALL"]
         if _running_as_root():
@@ -341,7 +345,7 @@ class Sandbox:
 
     def command(self, channel_fd: int, plan_fd: int, notebook_fd: int, notebook_name: str) -> list[str]:
         """The ``bwrap`` command line for one submission in a sandbox of its own (file descriptors by number)."""
-        sized = ["--size", str(int(self.limits.scratch))] if _FOUND.get("size") else []
+        sized = self._size_options()
         home = SUBMISSION_FOLDER
         command = self._walls()
         command += ["--perms", "1777", *sized, "--tmpfs", home,
